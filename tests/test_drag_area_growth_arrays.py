@@ -136,4 +136,4 @@ def test_the_one_row_arrays_of_a_case_give_its_result() -> None:
     assert set(row) == set(result.to_dict())
     for key, want in result.to_dict().items():
         assert row[key] == pytest.approx(want, rel=1e-6), key
-    assert out.warnings[0] == list(result.warnings)
+    assert out.warnings.row(0) == list(result.warnings)

@@ -20,7 +20,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
-from .case_arrays import ArrayOutput, CaseArrays
+from .case_arrays import ArrayOutput, CaseArrays, Notes
 from .errors import InputError
 from .inputs import Case, ThreeStage
 from .results import (
@@ -38,6 +38,9 @@ from .solve.trajectory.arrays import drag_area_growth_arrays
 Runner = Callable[[Case], Any]
 ArrayRunner = Callable[[CaseArrays], ArrayOutput]
 Flags = Callable[[Case, Any, Mapping[str, Any]], list[str]]
+#: The validity flags on arrays: (the cases, the method's output, every method's output
+#: by name) -> the flags of each row (a row the method did not run on gets none).
+ArrayFlags = Callable[[CaseArrays, ArrayOutput, Mapping[str, ArrayOutput]], Notes]
 
 #: The seed model's effective fill constant n_eff = t_f v_L / D0 is flagged when it
 #: differs from the handbook n for the canopy by more than this factor either way.
@@ -61,7 +64,8 @@ class Method:
     empty when the method can run; run(case): the result (raises ParafillError on bad
     input or a failed solve); run_array: the vectorised runner or None; result_type:
     the result's class; flags(case, result, results): validity notes added to the
-    result's warnings after every method has run.
+    result's warnings after every method has run; array_flags: the same flags on arrays
+    (what the batch adds to its warnings column), or None.
     """
 
     name: str
@@ -73,6 +77,7 @@ class Method:
     run_array: ArrayRunner | None
     result_type: type[MethodResult]
     flags: Flags = no_flags
+    array_flags: ArrayFlags | None = None
 
 
 #: Every method, in the order predict and compare show them.

@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from ..case_arrays import CaseArrays
+from ..case_arrays import ArrayOutput, CaseArrays, Notes
 from ..constants import G0, RHO0
 from ..errors import InputError, ParafillError
 from ..inputs import Case
@@ -123,8 +123,8 @@ def _default(path: str, values: FloatArray) -> FloatArray:
 
 # ----------------------------------------------------------------------------- methods
 MethodOutput = dict[str, FloatArray]
-BatchRunner = Callable[[Chunk], MethodOutput]
-ArrayRunner = Callable[[CaseArrays], Any]
+BatchRunner = Callable[[Chunk], ArrayOutput]
+ArrayRunner = Callable[[CaseArrays], ArrayOutput]
 #: Methods with a batch path of their own (the seed model's kernel); the others run by
 #: their registry record's array runner, or row by row by its one-case runner.
 BATCH_METHODS: dict[str, BatchRunner] = {}
@@ -148,7 +148,7 @@ def _empty(n: int, keys: Iterable[str]) -> MethodOutput:
 
 
 @_batch_method("mass_balance")
-def batch_mass_balance(chunk: Chunk) -> MethodOutput:
+def batch_mass_balance(chunk: Chunk) -> ArrayOutput:
     """The seed model (paper Eqs 1-21) by the batch kernel, one call per added-mass form.
 
     A row the kernel finds cannot fill, or on which its search fails, gets its own
@@ -160,7 +160,8 @@ def batch_mass_balance(chunk: Chunk) -> MethodOutput:
     from ..solve.mass_balance import batch as kernel
 
     hemisphere_volume = _on_arrays(geometry.hemisphere_volume)
-    out = _empty(chunk.n, kernel.RESULT_KEYS)
+    output = ArrayOutput(_empty(chunk.n, kernel.RESULT_KEYS), np.zeros(chunk.n, dtype=bool))
+    out = output.columns
     ok = chunk.ok()
     needed = ("canopy.suspension_line_length", "canopy.drag_area", "canopy.effective_porosity")
     complete = ok & np.logical_and.reduce([chunk.given(p) for p in needed])
@@ -181,15 +182,16 @@ def batch_mass_balance(chunk: Chunk) -> MethodOutput:
         status = np.asarray(res["status"])
         for key in kernel.RESULT_KEYS:
             out[key][rows] = np.where(status == 0, res[key], np.nan)
-        _mass_balance_warnings(chunk, rows[status == 0])
+        output.ran[rows[status == 0]] = True
+        _mass_balance_warnings(chunk, rows[status == 0], args[5][status == 0], output.warnings)
         bad = np.flatnonzero(status != 0)
         if bad.size:
             messages = _mass_balance_failures(args, np.broadcast_to(inflow, d0.shape),
                                               str(form), status[bad], bad)
             for i, message in zip(rows[bad].tolist(), messages, strict=True):
                 chunk.method_errors[i].append(f"mass_balance: {message}")
-    _rows_one_by_one(chunk, "mass_balance", sorted(slow), out)
-    return out
+    _rows_one_by_one(chunk, "mass_balance", sorted(slow), output)
+    return output
 
 
 def _mass_balance_failures(args: tuple[FloatArray, ...], inflow: FloatArray, form: str,
@@ -229,39 +231,45 @@ def _mass_balance_failures(args: tuple[FloatArray, ...], inflow: FloatArray, for
 _QUIET_BELOW_M_S = 100.0
 
 
-def _mass_balance_warnings(chunk: Chunk, rows: NDArray[np.intp]) -> None:
-    """The seed solver's warnings: v_L below the steady descent rate (per row, on arrays),
-    and its case warnings, once per distinct (velocity, flight-path angle):
-    ``_case_warnings`` reads only those two, so it gets a light stand-in for the Case
-    (a validated Case costs ~100 us a row, more than the solve)."""
+def _mass_balance_warnings(chunk: Chunk, rows: NDArray[np.intp], rho: FloatArray,
+                           notes: Notes) -> None:
+    """The seed solver's warnings on ``rows`` (air density ``rho`` there): v_L below the
+    steady descent rate (on arrays), and its case warnings, found once per distinct
+    (velocity, flight-path angle): ``_case_warnings`` reads only those two, so it gets a
+    light stand-in for the Case (a validated Case costs ~100 us a row, more than the
+    solve)."""
     from types import SimpleNamespace
 
-    from ..solve.handbook import steady_descent_messages
+    from ..solve.handbook import steady_descent_warnings
     from ..solve.mass_balance.one_case import _case_warnings
 
+    n = chunk.n
     v = chunk.values
-    slow = steady_descent_messages(v["deployment.velocity"][rows], v["payload.mass"][rows], G0,
-                                   air_density(chunk, rows), v["canopy.drag_area"][rows],
-                                   np.ones(len(rows), dtype=bool))
-    for k, message in slow.items():
-        chunk.warnings[int(rows[k])].append(f"mass_balance: {message}")
-    velocity = chunk.values["deployment.velocity"][rows]
-    angle = _default("deployment.flight_path_angle",
-                     chunk.values["deployment.flight_path_angle"][rows])
-    asked = (velocity >= _QUIET_BELOW_M_S) | (angle != 90.0)
-    rows, velocity, angle = rows[asked], velocity[asked], angle[asked]
-    if len(rows) == 0:
+    solved = np.zeros(n, dtype=bool)
+    solved[rows] = True
+    density = np.full(n, np.nan)
+    density[rows] = rho
+    velocity = v["deployment.velocity"]
+    steady_descent_warnings(notes, solved, velocity, v["payload.mass"], G0, density,
+                            v["canopy.drag_area"])
+    angle = _default("deployment.flight_path_angle", v["deployment.flight_path_angle"])
+    asked = np.flatnonzero(solved & ((velocity >= _QUIET_BELOW_M_S) | (angle != 90.0)))
+    if len(asked) == 0:
         return
-    unique, inverse = np.unique(velocity + 1j * angle, return_inverse=True)
-    messages = []
-    for v, gamma in zip(unique.real.tolist(), unique.imag.tolist(), strict=True):
-        deployment = SimpleNamespace(velocity=float(v), flight_path_angle=float(gamma))
-        messages.append(_case_warnings(cast(Case, SimpleNamespace(deployment=deployment))))
+    unique, inverse = np.unique(velocity[asked] + 1j * angle[asked], return_inverse=True)
+    deployment = SimpleNamespace(velocity=0.0, flight_path_angle=90.0)
+    case = cast(Case, SimpleNamespace(deployment=deployment))
+    found = []
+    for speed, gamma in zip(unique.real.tolist(), unique.imag.tolist(), strict=True):
+        deployment.velocity, deployment.flight_path_angle = speed, gamma
+        found.append(_case_warnings(case))
     inverse = inverse.ravel()
-    prefixed = [[f"mass_balance: {m}" for m in found] for found in messages]
-    warned = np.array([bool(m) for m in messages], dtype=bool)[inverse]
-    for i, j in zip(rows[warned].tolist(), inverse[warned].tolist(), strict=True):
-        chunk.warnings[i].extend(prefixed[j])
+    for position in range(max(len(f) for f in found)):
+        texts = np.array([f[position] if len(f) > position else None for f in found],
+                         dtype=object)
+        column = np.full(n, None, dtype=object)
+        column[asked] = texts[inverse]
+        notes.warn(column != None, "{}", column)  # noqa: E711 (elementwise)
 
 
 def _case_arrays(chunk: Chunk) -> CaseArrays:
@@ -295,15 +303,13 @@ def _case_arrays(chunk: Chunk) -> CaseArrays:
 _ARRAYS: dict[int, tuple[Chunk, CaseArrays]] = {}
 
 
-def _registry_arrays(chunk: Chunk, method: str, runner: ArrayRunner) -> MethodOutput:
-    """A registered method's array runner on the chunk: its columns, and its per-row
-    warnings and errors as ``"<method>: <message>"``."""
+def _registry_arrays(chunk: Chunk, method: str, runner: ArrayRunner) -> ArrayOutput:
+    """A registered method's array runner on the chunk; its per-row errors go to the
+    chunk as ``"<method>: <message>"`` (its warnings stay in the output)."""
     output = runner(_case_arrays(chunk))
-    for i, messages in output.warnings.items():
-        chunk.warnings[i].extend(f"{method}: {m}" for m in messages)
     for i, messages in output.errors.items():
         chunk.method_errors[i].extend(f"{method}: {m}" for m in messages)
-    return output.columns
+    return output
 
 
 def _on_arrays_method(method: str) -> bool:
@@ -325,12 +331,15 @@ def _scalar_columns(result: Any) -> dict[str, Any]:
 
 
 def _rows_one_by_one(chunk: Chunk, method: str, rows: Iterable[int],
-                     out: dict[str, Any]) -> None:
-    """Run the registry's one-case runner of ``method`` on each row's Case; fill ``out``
-    (columns by key)."""
+                     output: ArrayOutput) -> None:
+    """Run the registry's one-case runner of ``method`` on each row's Case; fill
+    ``output`` (columns by key, the rows that ran, their warnings)."""
     from ..methods import REGISTRY
 
     runner = REGISTRY[method].run
+    out = output.columns
+    warned: list[int] = []
+    messages: list[tuple[str, ...]] = []
     for i in rows:
         try:
             result = runner(chunk.case(int(i)))
@@ -339,16 +348,19 @@ def _rows_one_by_one(chunk: Chunk, method: str, rows: Iterable[int],
             continue
         if result is None:
             continue
+        output.ran[i] = True
         for key, value in _scalar_columns(result).items():
             if key not in out:
                 out[key] = np.full(chunk.n, np.nan, dtype=object if isinstance(value, str)
                                    else float)
             out[key][i] = value
-        for message in getattr(result, "warnings", ()):
-            chunk.warnings[int(i)].append(f"{method}: {message}")
+        if getattr(result, "warnings", ()):
+            warned.append(int(i))
+            messages.append(tuple(result.warnings))
+    output.warnings.add_texts(warned, messages)
 
 
-def _run_method(chunk: Chunk, method: str) -> dict[str, Any]:
+def _run_method(chunk: Chunk, method: str) -> ArrayOutput:
     from ..methods import REGISTRY
 
     if method in BATCH_METHODS:
@@ -356,9 +368,30 @@ def _run_method(chunk: Chunk, method: str) -> dict[str, Any]:
     array_runner = REGISTRY[method].run_array
     if array_runner is not None:
         return _registry_arrays(chunk, method, array_runner)
-    out: dict[str, Any] = {}
-    _rows_one_by_one(chunk, method, np.flatnonzero(chunk.ok()), out)
-    return out
+    output = ArrayOutput({}, np.zeros(chunk.n, dtype=bool))
+    _rows_one_by_one(chunk, method, np.flatnonzero(chunk.ok()), output)
+    return output
+
+
+def _warnings_column(chunk: Chunk, outputs: list[tuple[str, ArrayOutput]]
+                     ) -> NDArray[np.object_]:
+    """Each row's warnings as one text: per method (in the order run), its own warnings
+    and then its registry validity flags (as ``predict`` adds them), each as
+    ``"<method>: <message>"``, joined by " | "; None where a row has none."""
+    from ..methods import REGISTRY
+
+    notes = Notes(chunk.n)
+    if chunk.warnings:
+        given = sorted(i for i, m in chunk.warnings.items() if m)
+        notes.add_texts(given, [list(chunk.warnings[i]) for i in given])
+    by_name = dict(outputs)
+    for method, output in outputs:
+        notes.extend(output.warnings, prefix=f"{method}: ")
+        flags = REGISTRY[method].array_flags
+        if flags is not None and output.ran.any():
+            notes.extend(flags(_case_arrays(chunk), output, by_name), prefix=f"{method}: ",
+                         rows=output.ran)
+    return notes.texts()
 
 
 # ----------------------------------------------------------------------------- front door
@@ -374,10 +407,13 @@ def run_chunk(frame: pd.DataFrame, methods: tuple[str, ...]) -> pd.DataFrame:
         frame = frame.drop(columns=ERROR_COLUMN)
     chunk = parse_chunk(frame, given_errors)
     results: dict[str, Any] = {}
+    outputs: list[tuple[str, ArrayOutput]] = []
     for method in methods:
-        for key, arr in _run_method(chunk, method).items():
+        output = _run_method(chunk, method)
+        outputs.append((method, output))
+        for key, arr in output.columns.items():
             results[f"{method}.{key}"] = arr
-    results[WARNINGS_COLUMN] = _messages(chunk.n, chunk.warnings)
+    results[WARNINGS_COLUMN] = _warnings_column(chunk, outputs)
     errors = defaultdict(list, {i: list(e) for i, e in chunk.errors.items()})
     for i, messages in chunk.method_errors.items():
         errors[i].extend(messages)

@@ -14,19 +14,27 @@ inputs, collects validity warnings and builds results. The method registry
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, cast
 
 import numpy as np
 
-from ..case_arrays import ArrayOutput, BoolArray, CaseArrays, FloatArray, nan_columns
+from ..case_arrays import (
+    ArrayOutput,
+    BoolArray,
+    CaseArrays,
+    FloatArray,
+    Notes,
+    nan_columns,
+    per_distinct_value,
+)
 from ..constants import G0
 from ..errors import InputError
 from ..inputs import Case, ThreeStage
 from ..models import empirical as em
 from ..models import knacke as kn
 from ..models import pflanz as pf
-from ..models.descent import below_steady_descent_warning
+from ..models.descent import BELOW_STEADY_DESCENT_TEMPLATE, below_steady_descent
 from ..results import EmpiricalResult, KnackeResult, PflanzResult, ThreeStageResult
 
 #: Growth exponents Knacke charts X1 for (NWC TP 6575 Fig 5-51, printed p. 5-59).
@@ -62,12 +70,12 @@ def _float(values: Any) -> FloatArray:
 @dataclass
 class KnackeFill:
     """Knacke fill times for n cases: t_f [s] (NaN where no fill constant), the rows
-    using the low-speed form, the n used, and warnings by row."""
+    using the low-speed form, the n used, and their warnings."""
 
     fill_time_s: FloatArray
     low_speed: BoolArray
     fill_constant: FloatArray
-    warnings: dict[int, list[str]] = field(default_factory=dict)
+    warnings: Notes
 
 
 def _low_speed_constants(inputs: CaseArrays) -> FloatArray:
@@ -85,10 +93,11 @@ def _low_speed_constants(inputs: CaseArrays) -> FloatArray:
     return out
 
 
-def _low_speed_note(v: float, low_n: float) -> str:
+def _low_speed_note() -> str:
+    """The template of the low-speed form's warning, of (v_L [m/s], the low-speed n)."""
     lo = kn.LINEAR_FORM_RANGE_M_S[0]
-    return (f"v_L = {v:.4g} m/s is below {lo:.4g} m/s (150 ft/s): Knacke's low-speed "
-            f"form for solid flat circular canopies, t_f = {low_n:g} D0/v^0.85 "
+    return ("v_L = {:.4g} m/s is below " + f"{lo:.4g}" + " m/s (150 ft/s): Knacke's low-speed "
+            "form for solid flat circular canopies, t_f = {:g} D0/v^0.85 "
             "(D0 in ft, v in ft/s; NWC TP 6575 p. 5-44), was used instead of n D0/v; "
             "its constant is transcribed from a secondary source and not yet checked "
             "against the printed page (other codes use 2.5 to 10): treat this fill "
@@ -117,17 +126,12 @@ def knacke_fill_times(inputs: CaseArrays) -> KnackeFill:
     used[linear] = n[linear]
     t_f[low] = _float(kn.fill_time_low_speed_solid(low_n[low], d0[low], vel[low]))
     used[low] = low_n[low]
-    fill = KnackeFill(t_f, low, used)
-    index = np.flatnonzero(low)
-    for i, v_i, n_i in zip(index.tolist(), vel[index].tolist(), low_n[index].tolist(),
-                           strict=True):
-        fill.warnings[i] = [_low_speed_note(v_i, n_i)]
+    fill = KnackeFill(t_f, low, used, Notes(inputs.n))
+    fill.warnings.warn(low, _low_speed_note(), vel, low_n)
     hi = kn.LINEAR_FORM_RANGE_M_S[1]
-    index = np.flatnonzero(linear & ((vel < lo) | (vel > hi)))
-    for i, v_i in zip(index.tolist(), vel[index].tolist(), strict=True):
-        message = kn.linear_form_range_warning(v_i)
-        if message is not None:
-            fill.warnings[i] = [message]
+    outside, texts = per_distinct_value(kn.linear_form_range_warning, vel,
+                                        linear & ((vel < lo) | (vel > hi)))
+    fill.warnings.warn(outside, "{}", texts)
     return fill
 
 
@@ -149,7 +153,7 @@ def knacke_fill_time(case: Case) -> KnackeFillTime | None:
         return None
     return KnackeFillTime(float(fill.fill_time_s[0]),
                           "low-speed" if bool(fill.low_speed[0]) else "linear",
-                          float(fill.fill_constant[0]), tuple(fill.warnings.get(0, ())))
+                          float(fill.fill_constant[0]), tuple(fill.warnings.row(0)))
 
 
 def _dynamic_pressure(inputs: CaseArrays) -> FloatArray:
@@ -165,36 +169,24 @@ def below_steady_descent_rows(velocity: FloatArray, mass: FloatArray, gravity: f
                               rho: FloatArray, drag_area: FloatArray) -> BoolArray:
     """Rows whose v_L [m/s] is below the steady descent rate sqrt(2 m g/(rho C_D S))
     (:mod:`parafill.models.descent`); False where the drag area is not given."""
-    if gravity <= 0.0:
-        return np.zeros(np.shape(velocity), dtype=bool)
-    with np.errstate(invalid="ignore"):
-        vt = np.sqrt(2.0 * mass * gravity / (rho * drag_area))
-        return ~np.isnan(vt) & (velocity < vt)
+    return below_steady_descent(velocity, mass, gravity, rho, drag_area)[0]
 
 
-def steady_descent_messages(velocity: FloatArray, mass: FloatArray, gravity: float,
-                            rho: FloatArray, drag_area: FloatArray,
-                            rows: BoolArray) -> dict[int, str]:
-    """The below-steady-descent warning of each row in ``rows`` that has one, by row
-    (the text of :func:`parafill.models.descent.below_steady_descent_warning`)."""
-    out: dict[int, str] = {}
-    index = np.flatnonzero(rows & below_steady_descent_rows(velocity, mass, gravity, rho,
-                                                            drag_area))
-    for i in index.tolist():
-        message = below_steady_descent_warning(float(velocity[i]), float(mass[i]), gravity,
-                                               float(rho[i]), float(drag_area[i]))
-        if message is not None:
-            out[i] = message
-    return out
+def steady_descent_warnings(notes: Notes, rows: BoolArray, velocity: FloatArray,
+                            mass: FloatArray, gravity: float, rho: FloatArray,
+                            drag_area: FloatArray) -> None:
+    """Add the below-steady-descent warning (the text of
+    :func:`parafill.models.descent.below_steady_descent_warning`) to the rows of ``rows``
+    whose v_L is below v_t (arrays of ``notes.n``)."""
+    slow, vt = below_steady_descent(velocity, mass, gravity, rho, drag_area)
+    notes.warn(rows & slow, BELOW_STEADY_DESCENT_TEMPLATE, velocity, vt)
 
 
 def _slow_deployment_warnings(inputs: CaseArrays, ran: BoolArray, out: ArrayOutput) -> None:
     """The below-steady-descent warning on the rows that ran and give the drag area."""
     v = inputs.values
-    for i, message in steady_descent_messages(
-            v["deployment.velocity"], v["payload.mass"], G0, inputs.density,
-            v["canopy.drag_area"], ran).items():
-        out.warnings[i].append(message)
+    steady_descent_warnings(out.warnings, ran, v["deployment.velocity"], v["payload.mass"], G0,
+                            inputs.density, v["canopy.drag_area"])
 
 
 # ---------------------------------------------------------------- Knacke
@@ -218,11 +210,10 @@ def knacke_arrays(inputs: CaseArrays) -> ArrayOutput:
         cx[force], _dynamic_pressure(inputs)[force], cds[force]))
     cols["peak_force_time_s"][force] = fill.fill_time_s[force]
     cols["opening_shock_factor"][force] = cx[force]
-    for i, messages in fill.warnings.items():
-        out.warnings[i].extend(messages)
+    out.warnings.extend(fill.warnings)
     _infinite_mass_warnings(inputs, ran, fill.fill_time_s, out)
     _slow_deployment_warnings(inputs, ran, out)
-    out.warn(ran & inputs.reefed, lambda: _reefed_note("Knacke"))
+    out.warn(ran & inputs.reefed, _reefed_note("Knacke"))
     return out
 
 
@@ -244,10 +235,10 @@ def _infinite_mass_warnings(inputs: CaseArrays, ran: BoolArray, t_f: FloatArray,
     x1[rows] = _float(pf.reduction_factor_x1(a[rows], v["canopy.growth_exponent"][rows]))
     with np.errstate(invalid="ignore"):
         flagged = rows & (x1 < INFINITE_MASS_X1_WARNING)
-    out.warn(flagged, lambda a_i, x1_i: (
-        f"infinite mass assumed, but the ballistic parameter A = {a_i:.3g} gives Pflanz's "
-        f"X1 = {x1_i:.3g} < {INFINITE_MASS_X1_WARNING}: the payload slows during the fill "
-        "and the force and fill distance are upper bounds (see pflanz)"), a, x1)
+    out.warn(flagged, (
+        "infinite mass assumed, but the ballistic parameter A = {:.3g} gives Pflanz's "
+        "X1 = {:.3g} < " + f"{INFINITE_MASS_X1_WARNING}" + ": the payload slows during the "
+        "fill and the force and fill distance are upper bounds (see pflanz)"), a, x1)
 
 
 # ---------------------------------------------------------------- Pflanz
@@ -267,7 +258,7 @@ def pflanz_arrays(inputs: CaseArrays, fill_time: FloatArray | None = None,
     choice = inputs.text["model.pflanz_fill_time"]
     t_f = np.full(n, np.nan)
     labels = np.full(n, None, dtype=object)
-    notes: dict[int, list[str]] = {}
+    notes = Notes(n)
     if fill_time is not None:
         t_f[:] = fill_time
         labels[:] = source
@@ -277,7 +268,7 @@ def pflanz_arrays(inputs: CaseArrays, fill_time: FloatArray | None = None,
             fill = knacke_fill_times(inputs)
             t_f[knacke] = fill.fill_time_s[knacke]
             labels[knacke] = "knacke"
-            notes = {i: m for i, m in fill.warnings.items() if knacke[i]}
+            notes.extend(fill.warnings, rows=knacke)
         given = choice == "given"
         t_f[given] = v["model.pflanz_fill_time"][given]
         labels[given] = "given"
@@ -304,9 +295,7 @@ def pflanz_arrays(inputs: CaseArrays, fill_time: FloatArray | None = None,
     cols["reduction_factor_x1"][r] = x1
     cols["growth_exponent"][r] = j[r]
     cols["fill_time_source"][r] = labels[r]
-    for i, messages in notes.items():
-        if ran[i]:
-            out.warnings[i].extend(messages)
+    out.warnings.extend(notes, rows=ran)
     _pflanz_warnings(inputs, ran, t_f, out)
     return out
 
@@ -320,13 +309,13 @@ def _pflanz_warnings(inputs: CaseArrays, ran: BoolArray, t_f: FloatArray,
         gravity = ran & (ratio > GRAVITY_WARNING_RATIO)
         lo, hi = CHARTED_EXPONENTS
         charted = ran & ((j < lo) | (j > hi))
-    out.warn(gravity, lambda r: (
-        f"g t_f / v_L = {r:.3g} > {GRAVITY_WARNING_RATIO}: gravity, which "
+    out.warn(gravity, (
+        "g t_f / v_L = {:.3g} > " + f"{GRAVITY_WARNING_RATIO}" + ": gravity, which "
         "Pflanz's closed form leaves out, changes the speed over the fill"), ratio)
-    out.warn(charted, lambda j_i: (
-        f"growth exponent j = {j_i:g} is outside the j = {lo:g}..{hi:g} that Knacke "
+    out.warn(charted, (
+        "growth exponent j = {:g} is outside the " + f"j = {lo:g}..{hi:g}" + " that Knacke "
         "charts X1 for (Fig 5-51); the closed form is extrapolated"), j)
-    out.warn(ran & inputs.reefed, lambda: _reefed_note("Pflanz"))
+    out.warn(ran & inputs.reefed, _reefed_note("Pflanz"))
     _slow_deployment_warnings(inputs, ran, out)
 
 
@@ -380,7 +369,7 @@ def _one(output: ArrayOutput) -> tuple[dict[str, Any], tuple[str, ...]] | None:
         raise InputError("model.pflanz_fill_time", "mass_balance", output.errors[0][0])
     if not bool(output.ran[0]):
         return None
-    return output.row(0), tuple(output.warnings.get(0, ()))
+    return output.row(0), tuple(output.warnings.row(0))
 
 
 def _catalogue_sources(case: Case, keys: tuple[str, ...]) -> tuple[tuple[str, str], ...]:
@@ -452,7 +441,7 @@ def run_three_stage(case: Case) -> ThreeStageResult | None:
 __all__ = [
     "CHARTED_EXPONENTS", "GRAVITY_WARNING_RATIO", "HISTORY_POINTS", "INFINITE_MASS_X1_WARNING",
     "KnackeFill", "KnackeFillTime", "below_steady_descent_rows", "empirical_arrays",
-    "knacke_arrays", "knacke_fill_time", "knacke_fill_times", "pflanz_arrays",
-    "run_empirical", "run_knacke", "run_pflanz", "run_three_stage", "steady_descent_messages",
+    "knacke_arrays", "knacke_fill_time", "knacke_fill_times", "pflanz_arrays", "run_empirical",
+    "run_knacke", "run_pflanz", "run_three_stage", "steady_descent_warnings",
     "three_stage_arrays",
 ]

@@ -23,7 +23,7 @@ import numpy as np
 
 from ...atmosphere import ALTITUDE_MIN_M
 from ...case_arrays import ArrayOutput, BoolArray, CaseArrays, FloatArray, nan_columns
-from ...models.descent import below_steady_descent_warning
+from ...models.descent import BELOW_STEADY_DESCENT_TEMPLATE, below_steady_descent
 from ...models.knacke import LINEAR_FORM_RANGE_M_S
 from .many import FLAG_KEYS, RESULT_KEYS, STATUS_OK, drag_area_growth_many, status_message
 from .setup import DEFAULT_GROWTH_EXPONENT, TrajectorySettings
@@ -51,21 +51,20 @@ def _catalogue_value(inputs: CaseArrays, name: str) -> FloatArray:
 def _setup_notes(inputs: CaseArrays, rows: BoolArray, j: FloatArray, ck: FloatArray,
                  relax: FloatArray, out: ArrayOutput, st: TrajectorySettings) -> None:
     """The set-up notes of setup._problem_from_case, in its order."""
-    out.warn(rows & np.isnan(j), lambda: (
+    out.warn(rows & np.isnan(j), (
         f"no growth exponent in the case or the catalogue: j = {DEFAULT_GROWTH_EXPONENT:g} "
         "assumed (linear drag-area growth, as the seed paper's Eq 19)"))
     cx = _catalogue_value(inputs, "opening_force_coefficient")
     no_ck = rows & np.isnan(ck)
-    out.warn(no_ck & np.isnan(cx), lambda: (
-        "no overinflation factor in the case or the catalogue: C_k = 1 assumed (the drag "
-        "area does not overshoot)"))
-    out.warn(no_ck & ~np.isnan(cx), lambda cx_i: (
-        "no overinflation factor in the case or the catalogue: C_k = 1 assumed (the drag "
-        f"area does not overshoot); the opening-force coefficient C_x = {cx_i:g} is what "
-        "C_k would be to match it in the infinite-mass limit"), cx)
+    no_overinflation = ("no overinflation factor in the case or the catalogue: C_k = 1 "
+                        "assumed (the drag area does not overshoot)")
+    out.warn(no_ck & np.isnan(cx), no_overinflation)
+    out.warn(no_ck & ~np.isnan(cx), no_overinflation + (
+        "; the opening-force coefficient C_x = {:g} is what C_k would be to match it in the "
+        "infinite-mass limit"), cx)
     with np.errstate(invalid="ignore"):
         ramp = rows & np.isnan(relax) & (ck > 1.0)
-    out.warn(ramp, lambda: (
+    out.warn(ramp, (
         f"no overinflation_relaxation in the case: the drag area relaxes from C_k back to "
         f"the stage value over t_k = {st.ramp_down_fraction:g} t_f (assumed; CPAS fits t_k "
         "per test)"))
@@ -77,30 +76,26 @@ def _run_warnings(inputs: CaseArrays, ok: BoolArray, res: dict[str, Any],
     v = inputs.values
     vel, mass, cds = v["deployment.velocity"], v["payload.mass"], res["_drag_area"]
     lo, hi = LINEAR_FORM_RANGE_M_S
-    out.warn(ok & ((vel < lo) | (vel > hi)), lambda v_i: (
-        f"the full canopy starts filling at {v_i:.4g} m/s, outside {lo:.4g}-{hi:.4g} m/s "
+    out.warn(ok & ((vel < lo) | (vel > hi)), (
+        "the full canopy starts filling at {:.4g} m/s, outside " + f"{lo:.4g}-{hi:.4g} m/s "
         "where Knacke states t_f = n D/v (NWC TP 6575 p. 5-44): its fill time is uncertain"),
         vel)
-    for i in np.flatnonzero(ok).tolist():
-        slow = below_steady_descent_warning(float(vel[i]), float(mass[i]), st.gravity,
-                                            float(inputs.density[i]), float(cds[i]))
-        if slow is not None:
-            out.warnings[i].append(slow)
+    slow, vt = below_steady_descent(vel, mass, st.gravity, inputs.density, cds)
+    out.warn(ok & slow, BELOW_STEADY_DESCENT_TEMPLATE, vel, vt)
     ground = v["deployment.ground_altitude"]
     before = ok & res["ground_before_opening"]
     full = res["fill_time_s"]
-    out.warn(before & np.isnan(full), lambda g, t: (
-        f"the trajectory reached the ground (deployment.ground_altitude = {g:g} m) at "
-        f"t = {t:.4g} s, before the canopy had fully opened: the fill time, fill distance "
-        "and speed at full inflation are not reached, and the peak force is the largest up "
-        "to the ground; deploy higher"), ground, res["end_time_s"])
-    out.warn(before & ~np.isnan(full), lambda g, t, f: (
-        f"the trajectory reached the ground (deployment.ground_altitude = {g:g} m) at "
-        f"t = {t:.4g} s, before the canopy had fully opened: full inflation came at "
-        f"{f:.4g} s but the overinflation ramp-down had not ended, and the peak force is "
-        "the largest up to the ground; deploy higher"), ground, res["end_time_s"], full)
+    reached = ("the trajectory reached the ground (deployment.ground_altitude = {:g} m) at "
+               "t = {:.4g} s, before the canopy had fully opened: ")
+    out.warn(before & np.isnan(full), reached + (
+        "the fill time, fill distance and speed at full inflation are not reached, and the "
+        "peak force is the largest up to the ground; deploy higher"), ground, res["end_time_s"])
+    out.warn(before & ~np.isnan(full), reached + (
+        "full inflation came at {:.4g} s but the overinflation ramp-down had not ended, and "
+        "the peak force is the largest up to the ground; deploy higher"), ground,
+        res["end_time_s"], full)
     if st.gravity <= 0.0:
-        out.warn(ok, lambda: "gravity is zero: there is no steady descent (rate reported as 0)")
+        out.warn(ok, "gravity is zero: there is no steady descent (rate reported as 0)")
     else:
         unsteady = ok & ~res["steady"] & ~res["ground_before_opening"]
         at_ground = unsteady & res["stopped_at_ground"]
@@ -108,31 +103,29 @@ def _run_warnings(inputs: CaseArrays, ok: BoolArray, res: dict[str, Any],
         with np.errstate(invalid="ignore"):
             floor = (unsteady & ~at_ground & ~np.isnan(altitude)
                      & (res["end_altitude_m"] <= ALTITUDE_MIN_M + 1.0 + 1e-6))
-        lag = 100 * np.abs(res["end_velocity_m_s"] - res["steady_descent_rate_m_s"]) / (
-            res["steady_descent_rate_m_s"])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            lag = 100 * np.abs(res["end_velocity_m_s"] - res["steady_descent_rate_m_s"]) / (
+                res["steady_descent_rate_m_s"])
         tail = ": the end velocity differs from the steady descent rate by {:.2g} %"
-        out.warn(at_ground, lambda g, p: (
-            f"steady descent not reached before the ground (deployment.ground_altitude = "
-            f"{g:g} m)" + tail.format(p)), ground, lag)
-        out.warn(floor, lambda p: (
-            f"steady descent not reached before the run reached {ALTITUDE_MIN_M:g} m, the "
-            "bottom of the US Standard Atmosphere 1976" + tail.format(p)), lag)
-        out.warn(unsteady & ~at_ground & ~floor, lambda p: (
-            f"steady descent not reached within {st.max_descent_time_s:g} s of full "
-            "inflation" + tail.format(p)), lag)
+        out.warn(at_ground, "steady descent not reached before the ground "
+                 "(deployment.ground_altitude = {:g} m)" + tail, ground, lag)
+        out.warn(floor, f"steady descent not reached before the run reached {ALTITUDE_MIN_M:g} "
+                 "m, the bottom of the US Standard Atmosphere 1976" + tail, lag)
+        out.warn(unsteady & ~at_ground & ~floor, f"steady descent not reached within "
+                 f"{st.max_descent_time_s:g} s of full inflation" + tail, lag)
     after = ok & ~np.isnan(res["max_force_after_opening_N"])
-    out.warn(after, lambda f, t, peak, m: (
-        f"the drag force rises again after the opening, to {f:.4g} N at t = {t:.4g} s, "
-        f"above the opening peak {peak:.4g} N: the canopy cannot hold the payload back, "
+    out.warn(after, (
+        "the drag force rises again after the opening, to {:.4g} N at t = {:.4g} s, "
+        "above the opening peak {:.4g} N: the canopy cannot hold the payload back, "
         "which speeds up under gravity until the drag carries its weight (m g = "
-        f"{m * st.gravity:.4g} N); size the parachute for that load too"),
+        "{:.4g} N); size the parachute for that load too"),
         res["max_force_after_opening_N"], res["max_force_after_opening_time_s"],
-        res["peak_force_N"], mass)
+        res["peak_force_N"], mass * st.gravity)
     if st.gravity > 0.0:
         never = ok & np.isnan(res["time_to_steady_descent_s"]) & ~res["ground_before_opening"]
-        out.warn(never, lambda t: (
+        out.warn(never, (
             f"the descent rate never came within {100 * st.steady_band:g} % of the steady "
-            f"descent rate within the simulated {t:.4g} s: altitude_loss_m and "
+            "descent rate within the simulated {:.4g} s: altitude_loss_m and "
             "time_to_steady_descent_s are not given"), res["end_time_s"])
 
 
