@@ -18,6 +18,7 @@ from collections import defaultdict
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
+from itertools import repeat
 from string import Formatter
 from typing import Any
 
@@ -98,45 +99,57 @@ class CaseArrays:
                    np.array([bool(case.reefing)]), np.array([True]))
 
 
+#: A message template split into literal text (str) and fields (value index, format spec,
+#: conversion "r"/"s"/"a" or None), in order.
+Piece = str | tuple[int, str, str | None]
+
+
 @lru_cache(maxsize=1024)
-def _template_fields(template: str) -> tuple[str, tuple[int, ...]]:
-    """``template`` with its fields renumbered as automatic ("{:g}"), and the value index
-    each field reads (in order); a template mixing "{}" with "{0}" is a ValueError."""
-    parts: list[str] = []
-    order: list[int] = []
+def _pieces(template: str, n_values: int) -> tuple[Piece, ...]:
+    """``template`` (str.format: automatic fields "{:.4g}", or all numbered "{1:g}") as
+    pieces; a ValueError for a field that is not positional, a mix of the two kinds, or
+    a field past the ``n_values`` values."""
+    out: list[Piece] = []
     auto = 0
     kinds = set()
     for literal, name, spec, conversion in Formatter().parse(template):
-        parts.append(literal.replace("{", "{{").replace("}", "}}"))
+        if literal:
+            out.append(literal)
         if name is None:
             continue
         if name == "":
             kinds.add("auto")
-            order.append(auto)
-            auto += 1
+            index, auto = auto, auto + 1
         elif name.isdigit():
             kinds.add("numbered")
-            order.append(int(name))
+            index = int(name)
         else:
             raise ValueError(f"warning template {template!r}: field {name!r} is not positional")
-        if len(kinds) > 1:
-            raise ValueError(f"warning template {template!r} mixes '{{}}' and '{{0}}' fields")
-        parts.append("{" + (f"!{conversion}" if conversion else "") + (f":{spec}" if spec else "")
-                     + "}")
-    return "".join(parts), tuple(order)
+        if len(kinds) > 1 or index >= n_values:
+            raise ValueError(f"warning template {template!r} does not match its "
+                             f"{n_values} values")
+        out.append((index, spec or "", conversion))
+    return tuple(out)
 
 
-def _escaped(text: str) -> str:
-    return text.replace("{", "{{").replace("}", "}}")
+_CONVERSIONS: dict[str | None, Callable[[Any], Any]] = {None: lambda v: v, "r": repr, "s": str,
+                                                        "a": ascii}
+
+
+def _formatted(values: list[Any], spec: str, conversion: str | None) -> list[str]:
+    """format(value, spec) of each value (after the conversion), as str.format does."""
+    if conversion is not None:
+        values = list(map(_CONVERSIONS[conversion], values))
+    return list(map(format, values, repeat(spec, len(values))))
 
 
 @dataclass(frozen=True)
 class _Note:
-    """One warning on the rows of ``mask``: ``template`` (str.format, automatic fields,
-    literal braces doubled) filled with each row's entries of ``columns``."""
+    """One warning on the rows of ``mask``: ``pieces`` (literal text and fields) with
+    each row's entries of ``columns`` in the fields."""
 
     mask: BoolArray
-    template: str
+    pieces: tuple[Piece, ...]
     columns: tuple[NDArray[Any], ...]
 
 
@@ -146,9 +159,10 @@ class Notes:
     message template and value columns, and formatted only when read.
 
     A row's warnings are the notes that cover it, in the order they were added
-    (:meth:`row`); :meth:`texts` joins them per row, formatting each template once per
-    group of rows that share the same notes (one ``str.format`` call a row, no per-row
-    lists), so warning many rows costs little more than formatting their numbers.
+    (:meth:`row`); :meth:`texts` joins them per row: each (column, format) is formatted
+    once for the rows that show it, and each row's text is one join of constant text
+    and those strings, so warning many rows costs about as much as formatting their
+    numbers.
     """
 
     n: int
@@ -160,16 +174,15 @@ class Notes:
         With no ``values``, ``template`` is the message itself (braces are literal).
         Otherwise it is a ``str.format`` template whose fields ("{:.4g}", or all
         numbered: "{1:g} ... {0:g}") take each row's entries of ``values`` (arrays of
-        n, or scalars), as an f-string with the same format specs would."""
-        rows = np.asarray(rows, dtype=bool)
-        if not rows.any():
+        n, or scalars), giving the text an f-string with the same format specs would."""
+        mask = np.array(rows, dtype=bool)
+        if not mask.any():
             return
         if not values:
-            self.notes.append(_Note(rows, _escaped(template), ()))
+            self.notes.append(_Note(mask, (template,), ()))
             return
-        auto, order = _template_fields(template)
-        columns = [np.broadcast_to(np.asarray(v), (self.n,)) for v in values]
-        self.notes.append(_Note(rows, auto, tuple(columns[k] for k in order)))
+        columns = tuple(_column(v, self.n) for v in values)
+        self.notes.append(_Note(mask, _pieces(template, len(values)), columns))
 
     def add_texts(self, rows: NDArray[np.intp] | list[int],
                   messages: list[list[str]] | list[tuple[str, ...]]) -> None:
@@ -177,55 +190,123 @@ class Notes:
         index = np.asarray(rows, dtype=np.intp)
         longest = max((len(m) for m in messages), default=0)
         for position in range(longest):
-            mask = np.zeros(self.n, dtype=bool)
-            column = np.full(self.n, None, dtype=object)
             at = [k for k, m in enumerate(messages) if len(m) > position]
+            mask = np.zeros(self.n, dtype=bool)
             mask[index[at]] = True
-            column[index[at]] = [messages[k][position] for k in at]
-            self.notes.append(_Note(mask, "{}", (column,)))
+            column = np.full(self.n, None, dtype=object)
+            column[index[at]] = np.array([messages[k][position] for k in at], dtype=object)
+            self.notes.append(_Note(mask, ((0, "", None),), (column,)))
 
     def extend(self, other: Notes, prefix: str = "", rows: BoolArray | None = None) -> None:
         """Add ``other``'s warnings after these, each message prefixed by ``prefix``
         (literal text), on the rows of the mask ``rows`` only (default: all)."""
-        head = _escaped(prefix)
+        head: tuple[Piece, ...] = (prefix,) if prefix else ()
         for note in other.notes:
             mask = note.mask if rows is None else note.mask & rows
             if mask.any():
-                self.notes.append(_Note(mask, head + note.template, note.columns))
+                self.notes.append(_Note(mask, head + note.pieces, note.columns))
 
     def __bool__(self) -> bool:
         return bool(self.notes)
 
     def row(self, i: int) -> list[str]:
         """Row ``i``'s messages, in order."""
-        return [note.template.format(*(c[i:i + 1].tolist()[0] for c in note.columns))
-                for note in self.notes if note.mask[i]]
+        out = []
+        for note in self.notes:
+            if note.mask[i]:
+                out.append("".join(
+                    p if isinstance(p, str)
+                    else _formatted(note.columns[p[0]][i:i + 1].tolist(), p[1], p[2])[0]
+                    for p in note.pieces))
+        return out
 
     def texts(self, separator: str = " | ") -> ObjectArray:
         """One text per row, its messages joined by ``separator``; None where a row has
         none. Equal to ``separator.join(self.row(i))`` for every row i."""
         out = np.full(self.n, None, dtype=object)
-        if not self.notes:
+        notes = self.notes
+        if not notes:
             return out
-        masks = np.stack([note.mask for note in self.notes])
+        masks = np.stack([note.mask for note in notes])
         rows = np.flatnonzero(masks.any(axis=0))
-        keys, inverse = np.unique(np.packbits(masks[:, rows], axis=0).T, axis=0,
-                                  return_inverse=True)
-        inverse = inverse.ravel()
+        members, inverse = _groups(masks[:, rows])
+        strings = _field_strings(notes)
         order = np.argsort(inverse, kind="stable")
-        ends = np.cumsum(np.bincount(inverse, minlength=len(keys))).tolist()
-        sep = _escaped(separator)
+        ends = np.cumsum(np.bincount(inverse, minlength=len(members))).tolist()
         start = 0
-        for key, end in zip(keys, ends, strict=True):
-            members = np.flatnonzero(np.unpackbits(key)[:len(self.notes)]).tolist()
+        for group_notes, end in zip(members, ends, strict=True):
             group = rows[order[start:end]]
             start = end
-            template = sep.join(self.notes[k].template for k in members)
-            args = [c[group].tolist() for k in members for c in self.notes[k].columns]
-            found = (list(map(template.format, *args)) if args
-                     else [template.format()] * len(group))
-            out[group] = np.array(found, dtype=object)
+            parts: list[Any] = []
+            literal: list[str] = []
+            for position, k in enumerate(group_notes):
+                if position:
+                    literal.append(separator)
+                for piece in notes[k].pieces:
+                    if isinstance(piece, str):
+                        literal.append(piece)
+                        continue
+                    if literal:
+                        parts.append(repeat("".join(literal)))
+                        literal = []
+                    parts.append(strings[_field_key(notes[k], piece)][group].tolist())
+            if not parts:
+                out[group] = "".join(literal)
+                continue
+            if literal:
+                parts.append(repeat("".join(literal)))
+            rows_text = map("".join, zip(*parts, strict=False))  # repeat() is endless
+            out[group] = np.array(list(rows_text), dtype=object)
         return out
+
+
+def _column(values: NDArray[Any] | float, n: int) -> NDArray[Any]:
+    """``values`` as an array of n (the same object when it is one: the notes that show
+    one column then format it once)."""
+    arr = np.asarray(values)
+    return arr if arr.shape == (n,) else np.broadcast_to(arr, (n,))
+
+
+def _field_key(note: _Note, piece: tuple[int, str, str | None]) -> tuple[int, str, str | None]:
+    return id(note.columns[piece[0]]), piece[1], piece[2]
+
+
+def _field_strings(notes: list[_Note]) -> dict[tuple[int, str, str | None], ObjectArray]:
+    """Each (column, format spec, conversion) the notes show, formatted once on the rows
+    of every note that shows it (None elsewhere)."""
+    shown: dict[tuple[int, str, str | None], tuple[NDArray[Any], BoolArray]] = {}
+    for note in notes:
+        for piece in note.pieces:
+            if isinstance(piece, str):
+                continue
+            key = _field_key(note, piece)
+            column = note.columns[piece[0]]
+            found = shown.get(key)
+            shown[key] = (column, note.mask if found is None else found[1] | note.mask)
+    out = {}
+    for key, (column, mask) in shown.items():
+        index = np.flatnonzero(mask)
+        strings = np.full(mask.shape, None, dtype=object)
+        strings[index] = np.array(_formatted(column[index].tolist(), key[1], key[2]),
+                                  dtype=object)
+        out[key] = strings
+    return out
+
+
+def _groups(masks: BoolArray) -> tuple[list[list[int]], NDArray[np.intp]]:
+    """The distinct columns of the (notes, rows) matrix ``masks``: for each, the notes
+    (row indices) it holds; and the group of each column."""
+    m = masks.shape[0]
+    if m <= 63:
+        weights = np.left_shift(np.uint64(1), np.arange(m, dtype=np.uint64))
+        keys = np.bitwise_or.reduce(np.where(masks, weights[:, None], np.uint64(0)), axis=0)
+        unique, inverse = np.unique(keys, return_inverse=True)
+        members = [[k for k in range(m) if (key >> k) & 1] for key in unique.tolist()]
+    else:
+        packed = np.packbits(masks, axis=0).T
+        unique, inverse = np.unique(packed, axis=0, return_inverse=True)
+        members = [np.flatnonzero(np.unpackbits(key)[:m]).tolist() for key in unique]
+    return members, np.asarray(inverse).ravel()
 
 
 @dataclass
