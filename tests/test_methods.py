@@ -473,9 +473,8 @@ def test_batch_rows_equal_predict_with_catalogue_types(rows: list[tuple]) -> Non
                 got = table[f"{method}.{key}"].iloc[i]
                 assert got == want if isinstance(want, str) else got == pytest.approx(
                     want, rel=1e-6), (i, method, key)
-            for message in pred.results[method].warnings:
-                if "ringslot" not in message:  # a registry flag: predict only
-                    assert f"{method}: {message}" in (table["warnings"].iloc[i] or "")
+            for message in pred.results[method].warnings:  # registry flags included
+                assert f"{method}: {message}" in (table["warnings"].iloc[i] or "")
 
 
 def test_one_case_knacke_fill_time_is_the_array_one() -> None:

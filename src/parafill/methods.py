@@ -15,12 +15,14 @@ imports the solvers; no solver imports the registry.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
-from .case_arrays import ArrayOutput, CaseArrays, Notes
+import numpy as np
+from numpy.typing import NDArray
+
+from .case_arrays import ArrayOutput, BoolArray, CaseArrays, Notes
 from .errors import InputError
 from .inputs import Case, ThreeStage
 from .results import (
@@ -199,73 +201,148 @@ def run_drag_area_growth(case: Case) -> DragAreaGrowthResult | None:
 
 
 # ---------------------------------------------------------------- validity flags
+# Each method's flags are written once, on arrays (``<method>_flags``: what the batch adds
+# to its warnings column); the one-case ``flags_<method>`` used by predict runs them on
+# the case's one-row arrays, so predict and the batch give the same text.
 
 
-def _reefed_flag(case: Case, method: str) -> list[str]:
-    if not case.reefing:
-        return []
-    return [f"the case is reefed; the {method} fill time is for the unreefed canopy filling "
-            "from line stretch, not the reefed opening (see drag_area_growth for the stages)"]
+def _one_row(result: Any, keys: tuple[str, ...], **extras: Any) -> ArrayOutput:
+    """A one-case result as the one-row output the array flags read (None -> NaN)."""
+    def cell(value: Any) -> NDArray[Any]:
+        if isinstance(value, str):
+            return np.array([value], dtype=object)
+        return np.array([np.nan if value is None else float(value)])
+
+    output = ArrayOutput({k: cell(getattr(result, k)) for k in keys}, np.array([True]))
+    output.extras.update({k: cell(v) for k, v in extras.items()})
+    return output
+
+
+def _reefed_flags(notes: Notes, inputs: CaseArrays, ran: BoolArray, method: str) -> None:
+    notes.warn(ran & inputs.reefed, (
+        f"the case is reefed; the {method} fill time is for the unreefed canopy filling "
+        "from line stretch, not the reefed opening (see drag_area_growth for the stages)"))
+
+
+def mass_balance_flags(inputs: CaseArrays, own: ArrayOutput,
+                       outputs: Mapping[str, ArrayOutput]) -> Notes:
+    """The peak force is no opening load; n_eff against the handbook n; reefing."""
+    notes = Notes(inputs.n)
+    ran = own.ran
+    notes.warn(ran, "peak_force_N ({:.4g} N) is the drag of a canopy whose drag area only "
+               "grows to (C_D S)max, with no overinflation: it is not an opening load and is "
+               "below measured ones (docs/seed-model.md, 'No overinflation'); size hardware "
+               "by pflanz or drag_area_growth", own.columns["peak_force_N"])
+    n_ref = inputs.values["canopy.fill_constant"]
+    n_eff = own.columns["effective_fill_constant"]
+    limit = FILL_CONSTANT_RATIO_WARNING
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = n_eff / n_ref
+        off = (ran & ~np.isnan(n_ref) & np.isfinite(n_eff) & (n_eff > 0)
+               & ~((1 / limit <= ratio) & (ratio <= limit)))
+    head = "the seed model's effective fill constant n_eff = t_f v_L / D0 = {:.3g} is {:.2g} times "
+    tail = (f" (more than a factor of {limit:g} off): its fill time disagrees with the "
+            "handbook's for this canopy")
+    catalogue = inputs.supplied("fill_constant")
+    notes.warn(off & catalogue, head + "the catalogue's n = {:g} for {}" + tail, n_eff, ratio,
+               n_ref, inputs.text["canopy.type"])
+    notes.warn(off & ~catalogue, head + "the case's fill_constant n = {:g}" + tail, n_eff,
+               ratio, n_ref)
+    _reefed_flags(notes, inputs, ran, "seed model's")
+    return notes
 
 
 def flags_mass_balance(case: Case, result: Any, results: Mapping[str, Any]) -> list[str]:
-    """The peak force is no opening load; n_eff against the handbook n; reefing."""
-    out = [f"peak_force_N ({result.peak_force_N:.4g} N) is the drag of a canopy whose drag "
-           "area only grows to (C_D S)max, with no overinflation: it is not an opening load "
-           "and is below measured ones (docs/seed-model.md, 'No overinflation'); size "
-           "hardware by pflanz or drag_area_growth"]
-    n_ref = case.canopy.fill_constant
-    n_eff = result.effective_fill_constant
-    if n_ref is not None and math.isfinite(n_eff) and n_eff > 0:
-        ratio = n_eff / n_ref
-        if not 1 / FILL_CONSTANT_RATIO_WARNING <= ratio <= FILL_CONSTANT_RATIO_WARNING:
-            where = (f"the catalogue's n = {n_ref:g} for {case.canopy.type}"
-                     if "fill_constant" in case.catalogue_supplied
-                     else f"the case's fill_constant n = {n_ref:g}")
-            out.append(f"the seed model's effective fill constant n_eff = t_f v_L / D0 = "
-                       f"{n_eff:.3g} is {ratio:.2g} times {where} (more than a factor of "
-                       f"{FILL_CONSTANT_RATIO_WARNING:g} off): its fill time disagrees with "
-                       "the handbook's for this canopy")
-    return out + _reefed_flag(case, "seed model's")
+    """:func:`mass_balance_flags` of one case."""
+    own = _one_row(result, ("peak_force_N", "effective_fill_constant"))
+    return mass_balance_flags(CaseArrays.from_case(case), own, {}).row(0)
+
+
+def empirical_flags(inputs: CaseArrays, own: ArrayOutput,
+                    outputs: Mapping[str, ArrayOutput]) -> Notes:
+    """Reefing."""
+    notes = Notes(inputs.n)
+    _reefed_flags(notes, inputs, own.ran, "Eq 22")
+    return notes
 
 
 def flags_empirical(case: Case, result: Any, results: Mapping[str, Any]) -> list[str]:
-    return _reefed_flag(case, "Eq 22")
+    """:func:`empirical_flags` of one case."""
+    return empirical_flags(CaseArrays.from_case(case), _one_row(result, ()), {}).row(0)
 
 
 _RINGSLOT_FIT = tuple(float(ThreeStage.model_fields[k].default) for k in (
     "initial_stage_coefficient", "final_stage_coefficient", "initial_area_fraction"))
 
 
+def three_stage_flags(inputs: CaseArrays, own: ArrayOutput,
+                      outputs: Mapping[str, ArrayOutput]) -> Notes:
+    """The paper's coefficients are a ringslot fit; reefing.
+
+    The text depends on the canopy type only (a row is flagged when its coefficients
+    equal the defaults, which are not zero, so they are the defaults), so it is
+    written once per type."""
+    notes = Notes(inputs.n)
+    used = [inputs.value_or(f"three_stage.{k}", d) for k, d in zip(
+        ("initial_stage_coefficient", "final_stage_coefficient", "initial_area_fraction"),
+        _RINGSLOT_FIT, strict=True)]
+    types = inputs.text["canopy.type"]
+    fit = own.ran & np.logical_and.reduce([u == d for u, d in zip(used, _RINGSLOT_FIT,
+                                                                  strict=True)])
+    flagged = fit & (types != "ringslot")
+    texts = np.full(inputs.n, None, dtype=object)
+    for kind in set(types[flagged].tolist()):
+        canopy = f"a {kind} canopy" if kind is not None else "a canopy of no given type"
+        texts[flagged & (types == kind)] = (
+            f"the three-stage coefficients (lambda_m = {_RINGSLOT_FIT[0]:g}, lambda_m3 = "
+            f"{_RINGSLOT_FIT[1]:g}, stage 1 to {_RINGSLOT_FIT[2]:g} of the drag area) are the "
+            f"seed paper's fit to ringslot canopies; for {canopy} the fill time is an "
+            "extrapolation (give three_stage coefficients fitted to this type)")
+    notes.warn(flagged, "{}", texts)
+    _reefed_flags(notes, inputs, own.ran, "three-stage")
+    return notes
+
+
 def flags_three_stage(case: Case, result: Any, results: Mapping[str, Any]) -> list[str]:
-    """The paper's coefficients are a ringslot fit; reefing."""
-    ts = case.three_stage
-    used = (ts.initial_stage_coefficient, ts.final_stage_coefficient, ts.initial_area_fraction)
-    out = []
-    if used == _RINGSLOT_FIT and case.canopy.type != "ringslot":
-        canopy = (f"a {case.canopy.type} canopy" if case.canopy.type is not None
-                  else "a canopy of no given type")
-        out.append(f"the three-stage coefficients (lambda_m = {used[0]:g}, lambda_m3 = "
-                   f"{used[1]:g}, stage 1 to {used[2]:g} of the drag area) are the seed "
-                   f"paper's fit to ringslot canopies; for {canopy} the fill time is an "
-                   "extrapolation (give three_stage coefficients fitted to this type)")
-    return out + _reefed_flag(case, "three-stage")
+    """:func:`three_stage_flags` of one case."""
+    return three_stage_flags(CaseArrays.from_case(case), _one_row(result, ()), {}).row(0)
+
+
+def drag_area_growth_flags(inputs: CaseArrays, own: ArrayOutput,
+                           outputs: Mapping[str, ArrayOutput]) -> Notes:
+    """Why its fill time differs from Knacke's row below 150 ft/s (unreefed rows, when
+    knacke ran on the row with its low-speed form). Reads own.extras: the full stage's
+    planned fill time ``stage_fill_time_s`` and ``stage_fill_constant``, and
+    ``stage_count``."""
+    notes = Notes(inputs.n)
+    knacke = outputs.get("knacke")
+    if knacke is None:
+        return notes
+    extras = own.extras
+    low = (own.ran & knacke.ran & (knacke.columns["fill_time_form"] == "low-speed")
+           & (extras["stage_count"] == 1))
+    # fill_time_s is NaN when the ground came before the opening; the stage's planned
+    # t_f (Knacke's linear form, which this note is about) is still defined.
+    fill_time = own.columns["fill_time_s"]
+    fill_time = np.where(np.isnan(fill_time), extras["stage_fill_time_s"], fill_time)
+    notes.warn(low, "its fill time ({:.4g} s) is Knacke's linear form t_f = n D0/v_L with n = "
+               "{:g}; the knacke row ({:.4g} s) uses Knacke's low-speed form for solid flat "
+               "circular canopies below 150 ft/s (45.72 m/s), hence the two fill times",
+               fill_time, extras["stage_fill_constant"], knacke.columns["fill_time_s"])
+    return notes
 
 
 def flags_drag_area_growth(case: Case, result: Any, results: Mapping[str, Any]) -> list[str]:
-    """Why its fill time differs from Knacke's row below 150 ft/s."""
+    """:func:`drag_area_growth_flags` of one case."""
+    last = result.stages[-1] if result.stages else None
+    own = _one_row(result, ("fill_time_s",),
+                   stage_fill_time_s=None if last is None else last.fill_time_s,
+                   stage_fill_constant=None if last is None else last.fill_constant,
+                   stage_count=len(result.stages))
     knacke = results.get("knacke")
-    if knacke is None or knacke.fill_time_form != "low-speed" or len(result.stages) != 1:
-        return []
-    # fill_time_s is None when the ground came before the opening; the stage's planned
-    # t_f (Knacke's linear form, which this note is about) is still defined.
-    fill_time = result.fill_time_s
-    if fill_time is None:
-        fill_time = result.stages[-1].fill_time_s
-    return [f"its fill time ({fill_time:.4g} s) is Knacke's linear form t_f = n D0/v_L "
-            f"with n = {result.stages[-1].fill_constant:g}; the knacke row "
-            f"({knacke.fill_time_s:.4g} s) uses Knacke's low-speed form for solid flat "
-            "circular canopies below 150 ft/s (45.72 m/s), hence the two fill times"]
+    outputs = {} if knacke is None else {
+        "knacke": _one_row(knacke, ("fill_time_s", "fill_time_form"))}
+    return drag_area_growth_flags(CaseArrays.from_case(case), own, outputs).row(0)
 
 
 def markdown_table() -> str:
@@ -290,18 +367,20 @@ register(Method(
     needs="suspension_line_length, drag_area (or type), effective_porosity",
     missing=missing_mass_balance, run=run_mass_balance,
     run_array=None,  # the batch runs it by its own kernel (parafill.solve.mass_balance.batch)
-    result_type=MassBalanceResult, flags=flags_mass_balance))
+    result_type=MassBalanceResult, flags=flags_mass_balance,
+    array_flags=mass_balance_flags))
 register(Method(
     name="empirical", title="Empirical fill time from the geometric porosity (paper Eq 22)",
     doc="docs/seed-model.md", needs="geometric_porosity",
     missing=missing_empirical, run=handbook.run_empirical,
-    run_array=handbook.empirical_arrays, result_type=EmpiricalResult, flags=flags_empirical))
+    run_array=handbook.empirical_arrays, result_type=EmpiricalResult, flags=flags_empirical,
+    array_flags=empirical_flags))
 register(Method(
     name="three_stage", title="Three-stage fill time (paper Eqs 23-24)",
     doc="docs/seed-model.md", needs="drag_area (or type); [three_stage] coefficients optional",
     missing=missing_three_stage, run=handbook.run_three_stage,
     run_array=handbook.three_stage_arrays, result_type=ThreeStageResult,
-    flags=flags_three_stage))
+    flags=flags_three_stage, array_flags=three_stage_flags))
 register(Method(
     name="knacke", title="Knacke fill constant, infinite-mass opening force (NWC TP 6575)",
     doc="docs/knacke.md",
@@ -322,4 +401,5 @@ register(Method(
           "[[reefing]] optional",
     missing=missing_drag_area_growth, run=run_drag_area_growth,
     run_array=drag_area_growth_arrays,  # the compiled kernel (solve/trajectory/kernel.py)
-    result_type=DragAreaGrowthResult, flags=flags_drag_area_growth))
+    result_type=DragAreaGrowthResult, flags=flags_drag_area_growth,
+    array_flags=drag_area_growth_flags))

@@ -194,6 +194,12 @@ def drag_area_growth_arrays(inputs: CaseArrays,
     for key in GROUND_KEYS:
         columns[key] = np.where(has_ground, res[key].astype(float), np.nan)
     out.ran = ok
+    # what the registry's validity flags read: the full stage's planned t_f and its n
+    # (unreefed rows: one stage, the first column)
+    planned = np.full(n, np.nan)
+    planned[idx] = got["stage_fill_time_s"][:, 0]
+    out.extras.update(stage_fill_time_s=planned, stage_fill_constant=n_full,
+                      stage_count=np.where(ok, 1.0, np.nan))
     _run_warnings(inputs, ok, res, out, st)
     return out
 
