@@ -174,7 +174,8 @@ class Notes:
         With no ``values``, ``template`` is the message itself (braces are literal).
         Otherwise it is a ``str.format`` template whose fields ("{:.4g}", or all
         numbered: "{1:g} ... {0:g}") take each row's entries of ``values`` (arrays of
-        n, or scalars), giving the text an f-string with the same format specs would."""
+        n, or scalars), giving the text an f-string with the same format specs would.
+        An object array shown by a bare "{}" must hold text (str) on the rows warned."""
         mask = np.array(rows, dtype=bool)
         if not mask.any():
             return
@@ -285,6 +286,9 @@ def _field_strings(notes: list[_Note]) -> dict[tuple[int, str, str | None], Obje
             shown[key] = (column, note.mask if found is None else found[1] | note.mask)
     out = {}
     for key, (column, mask) in shown.items():
+        if column.dtype == object and key[1:] == ("", None):
+            out[key] = column  # ready-made text (format(text, "") is the text itself)
+            continue
         index = np.flatnonzero(mask)
         strings = np.full(mask.shape, None, dtype=object)
         strings[index] = np.array(_formatted(column[index].tolist(), key[1], key[2]),
