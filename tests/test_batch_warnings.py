@@ -247,3 +247,44 @@ def test_texts_join_each_rows_messages_in_order(n: int, count: int, seed: int) -
         assert texts[i] == (" | ".join(want) if want else None)
     rows = [i for i in range(n) if b[i] > 2]
     assert all(outer.row(i)[0] == "first" for i in rows)
+
+
+def _seed_case_warnings(speed: Any, gamma: Any) -> tuple[str, ...]:
+    from types import SimpleNamespace
+
+    from parafill.solve.mass_balance.one_case import _case_warnings
+
+    return _case_warnings(SimpleNamespace(  # type: ignore[arg-type]
+        deployment=SimpleNamespace(velocity=speed, flight_path_angle=gamma)))
+
+
+def test_a_traced_message_function_gives_its_row_by_row_text() -> None:
+    """The seed model's case warnings (Mach 0.3, flight-path angle) traced on arrays,
+    at and around the thresholds: the messages of calling it row by row."""
+    from parafill.case_arrays import warn_traced
+
+    mach = 0.3 * 340.3
+    speed = np.array([1.0, mach, np.nextafter(mach, 0.0), np.nextafter(mach, 1e3), 250.0,
+                      99.5, 1e3, mach, 40.0])
+    gamma = np.array([90.0, 90.0, 45.0, 0.0, 90.0, 89.999, 12.5, 0.0, 90.0])
+    rows = np.array([True] * 8 + [False])
+    notes = Notes(len(speed))
+    assert warn_traced(notes, rows, _seed_case_warnings, speed, gamma)
+    for i, (s, g) in enumerate(zip(speed.tolist(), gamma.tolist(), strict=True)):
+        assert notes.row(i) == (list(_seed_case_warnings(s, g)) if rows[i] else []), i
+    assert any(len(notes.row(i)) == 2 for i in range(len(speed)))
+
+
+def test_a_message_function_that_computes_is_left_to_the_caller() -> None:
+    from parafill.case_arrays import warn_traced
+
+    notes = Notes(3)
+    v = np.array([1.0, 2.0, 3.0])
+    assert not warn_traced(notes, np.ones(3, dtype=bool), lambda x: [f"{x * 2:g}"], v)
+    assert not warn_traced(notes, np.ones(3, dtype=bool), lambda x: [f"{x!s}"], v)
+    assert not warn_traced(notes, np.ones(3, dtype=bool),
+                           lambda x: ["big"] if math.isfinite(x) else [], v)
+    assert not notes
+    assert warn_traced(notes, np.ones(3, dtype=bool),
+                       lambda x: [f"x = {x:.2f}"] if x >= 2 else [], v)
+    assert [notes.row(i) for i in range(3)] == [[], ["x = 2.00"], ["x = 3.00"]]

@@ -234,12 +234,14 @@ _QUIET_BELOW_M_S = 100.0
 def _mass_balance_warnings(chunk: Chunk, rows: NDArray[np.intp], rho: FloatArray,
                            notes: Notes) -> None:
     """The seed solver's warnings on ``rows`` (air density ``rho`` there): v_L below the
-    steady descent rate (on arrays), and its case warnings, found once per distinct
-    (velocity, flight-path angle): ``_case_warnings`` reads only those two, so it gets a
-    light stand-in for the Case (a validated Case costs ~100 us a row, more than the
-    solve)."""
+    steady descent rate (on arrays), then its case warnings. ``_case_warnings`` reads
+    only the velocity and the flight-path angle, so it gets a light stand-in for the
+    Case (a validated Case costs ~100 us a row, more than the solve), traced on arrays
+    (:func:`parafill.case_arrays.warn_traced`), or else called once per distinct
+    (velocity, angle)."""
     from types import SimpleNamespace
 
+    from ..case_arrays import warn_traced
     from ..solve.handbook import steady_descent_warnings
     from ..solve.mass_balance.one_case import _case_warnings
 
@@ -253,16 +255,19 @@ def _mass_balance_warnings(chunk: Chunk, rows: NDArray[np.intp], rho: FloatArray
     steady_descent_warnings(notes, solved, velocity, v["payload.mass"], G0, density,
                             v["canopy.drag_area"])
     angle = _default("deployment.flight_path_angle", v["deployment.flight_path_angle"])
+
+    def case_warnings(speed: Any, gamma: Any) -> tuple[str, ...]:
+        deployment = SimpleNamespace(velocity=speed, flight_path_angle=gamma)
+        return _case_warnings(cast(Case, SimpleNamespace(deployment=deployment)))
+
+    if warn_traced(notes, solved, case_warnings, velocity, angle):
+        return
     asked = np.flatnonzero(solved & ((velocity >= _QUIET_BELOW_M_S) | (angle != 90.0)))
     if len(asked) == 0:
         return
     unique, inverse = np.unique(velocity[asked] + 1j * angle[asked], return_inverse=True)
-    deployment = SimpleNamespace(velocity=0.0, flight_path_angle=90.0)
-    case = cast(Case, SimpleNamespace(deployment=deployment))
-    found = []
-    for speed, gamma in zip(unique.real.tolist(), unique.imag.tolist(), strict=True):
-        deployment.velocity, deployment.flight_path_angle = speed, gamma
-        found.append(_case_warnings(case))
+    found = [case_warnings(speed, gamma) for speed, gamma in
+             zip(unique.real.tolist(), unique.imag.tolist(), strict=True)]
     inverse = inverse.ravel()
     for position in range(max(len(f) for f in found)):
         texts = np.array([f[position] if len(f) > position else None for f in found],
