@@ -5,7 +5,8 @@ in docs/), what it needs from a case (``missing``: the case keys still missing a
 the catalogue has filled the case, empty when it can run), how to run it on one case
 (``run``) and on arrays of cases (``run_array``, or None: the batch then runs it case
 by case), its result type, and ``flags``: the validity notes a careful engineer would
-add beside its numbers, which may look at the other methods' results.
+add beside its numbers, which may look at the other methods' results (written once on
+arrays, ``array_flags``, which the batch adds to its warnings column).
 
 ``predict`` (:mod:`parafill.pipeline`), ``compare``, the batch, sweeps and Monte Carlo,
 the CLI's method lists and ``docs/methods.md`` all read :data:`REGISTRY`. Adding a
