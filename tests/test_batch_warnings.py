@@ -288,3 +288,23 @@ def test_a_message_function_that_computes_is_left_to_the_caller() -> None:
     assert warn_traced(notes, np.ones(3, dtype=bool),
                        lambda x: [f"x = {x:.2f}"] if x >= 2 else [], v)
     assert [notes.row(i) for i in range(3)] == [[], ["x = 2.00"], ["x = 3.00"]]
+
+
+def test_the_seed_model_warnings_are_the_same_without_tracing(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Where tracing gives up, the batch calls the function once per distinct (v, angle):
+    the same column."""
+    import parafill.case_arrays
+
+    frame = {**{k: [v] * 4 for k, v in C9.items()},
+             "velocity_m_s": [150.0, 50.0, 120.0, 3.0],
+             "flight_path_angle_deg": [45.0, 90.0, 90.0, 0.0], "mass_kg": [90.72] * 3 + [900.0],
+             "drag_area_m2": [30.0] * 4}
+    traced = run_batch(frame, ["mass_balance"])["warnings"].tolist()
+    refused: list[int] = []
+    monkeypatch.setattr(parafill.case_arrays, "warn_traced",
+                        lambda *a, **k: refused.append(1) is not None)
+    assert run_batch(frame, ["mass_balance"])["warnings"].tolist() == traced
+    assert refused
+    assert "above Mach 0.3" in traced[0] and "flight_path_angle = 45 deg" in traced[0]
+    assert "below the steady descent rate" in traced[3]
