@@ -302,8 +302,12 @@ def test_the_seed_model_warnings_are_the_same_without_tracing(
              "drag_area_m2": [30.0] * 4}
     traced = run_batch(frame, ["mass_balance"])["warnings"].tolist()
     refused: list[int] = []
-    monkeypatch.setattr(parafill.case_arrays, "warn_traced",
-                        lambda *a, **k: refused.append(1) is not None)
+
+    def refuse(*args: object, **kwargs: object) -> bool:
+        refused.append(1)
+        return False
+
+    monkeypatch.setattr(parafill.case_arrays, "warn_traced", refuse)
     assert run_batch(frame, ["mass_balance"])["warnings"].tolist() == traced
     assert refused
     assert "above Mach 0.3" in traced[0] and "flight_path_angle = 45 deg" in traced[0]

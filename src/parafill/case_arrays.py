@@ -169,7 +169,8 @@ class Notes:
     n: int
     notes: list[_Note] = field(default_factory=list)
 
-    def warn(self, rows: BoolArray, template: str, *values: NDArray[Any] | float) -> None:
+    def warn(self, rows: BoolArray, template: str, *values: NDArray[Any] | float | str
+             ) -> None:
         """Add a warning to each row in the mask ``rows``.
 
         With no ``values``, ``template`` is the message itself (braces are literal).
@@ -262,7 +263,7 @@ class Notes:
         return out
 
 
-def _column(values: NDArray[Any] | float, n: int) -> NDArray[Any]:
+def _column(values: NDArray[Any] | float | str, n: int) -> NDArray[Any]:
     """``values`` as an array of n (the same object when it is one: the notes that show
     one column then format it once)."""
     arr = np.asarray(values)
