@@ -119,16 +119,3 @@ def test_no_numba_switch_and_backend_report(monkeypatch, tmp_path):
                                                             rel=1e-8)
         assert run_batch(pd.DataFrame([_row(CREEP)]), ["mass_balance"]).attrs["backend"] \
             == "numba"
-
-
-def test_rows_below_the_quiet_speed_have_no_seed_model_warnings():
-    """The batch asks the seed solver's case warnings only of rows at or above
-    _QUIET_BELOW_M_S or off the default angle: below it they must be empty."""
-    from types import SimpleNamespace
-
-    from parafill.many.batch import _QUIET_BELOW_M_S
-    from parafill.solve.mass_balance.one_case import _case_warnings
-
-    for v in np.linspace(1e-3, _QUIET_BELOW_M_S, 201):
-        deployment = SimpleNamespace(velocity=float(v), flight_path_angle=90.0)
-        assert _case_warnings(SimpleNamespace(deployment=deployment)) == ()

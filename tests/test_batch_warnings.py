@@ -249,66 +249,45 @@ def test_texts_join_each_rows_messages_in_order(n: int, count: int, seed: int) -
     assert all(outer.row(i)[0] == "first" for i in rows)
 
 
-def _seed_case_warnings(speed: Any, gamma: Any) -> tuple[str, ...]:
+def test_the_seed_model_case_warnings_on_arrays_are_the_row_by_row_text() -> None:
+    """At and around the thresholds (Mach 0.3, the vertical), the batch's seed-model case
+    warnings, formatted on arrays, are the text _case_warnings gives each row."""
     from types import SimpleNamespace
 
-    from parafill.solve.mass_balance.one_case import _case_warnings
+    from parafill.solve.mass_balance.one_case import (
+        MACH_03_SPEED_M_S,
+        _case_warnings,
+        case_warning_rules,
+    )
 
-    return _case_warnings(SimpleNamespace(  # type: ignore[arg-type]
-        deployment=SimpleNamespace(velocity=speed, flight_path_angle=gamma)))
-
-
-def test_a_traced_message_function_gives_its_row_by_row_text() -> None:
-    """The seed model's case warnings (Mach 0.3, flight-path angle) traced on arrays,
-    at and around the thresholds: the messages of calling it row by row."""
-    from parafill.case_arrays import warn_traced
-
-    mach = 0.3 * 340.3
+    mach = MACH_03_SPEED_M_S
     speed = np.array([1.0, mach, np.nextafter(mach, 0.0), np.nextafter(mach, 1e3), 250.0,
-                      99.5, 1e3, mach, 40.0])
-    gamma = np.array([90.0, 90.0, 45.0, 0.0, 90.0, 89.999, 12.5, 0.0, 90.0])
-    rows = np.array([True] * 8 + [False])
+                      99.5, 1e3, mach, 40.0, 123.456789])
+    gamma = np.array([90.0, 90.0, 45.0, 0.0, 90.0, 89.999, 12.5, 0.0, 90.0, -7.25])
+    rows = np.array([True] * 8 + [False, True])
     notes = Notes(len(speed))
-    assert warn_traced(notes, rows, _seed_case_warnings, speed, gamma)
+    for on, template, value in case_warning_rules(speed, gamma):
+        notes.warn(rows & on, template, value)
     for i, (s, g) in enumerate(zip(speed.tolist(), gamma.tolist(), strict=True)):
-        assert notes.row(i) == (list(_seed_case_warnings(s, g)) if rows[i] else []), i
-    assert any(len(notes.row(i)) == 2 for i in range(len(speed)))
+        case = SimpleNamespace(deployment=SimpleNamespace(velocity=s, flight_path_angle=g))
+        want = list(_case_warnings(case)) if rows[i] else []  # type: ignore[arg-type]
+        assert notes.row(i) == want, i
+    assert notes.row(3) == [
+        "the seed model flies straight down with all of the weight along the path; "
+        "flight_path_angle = 0 deg is not used by it",
+        f"v_L = {np.nextafter(mach, 1e3):g} m/s is above Mach 0.3: the model is "
+        "incompressible"]
+    assert notes.row(1) == [] and notes.row(8) == []
 
 
-def test_a_message_function_that_computes_is_left_to_the_caller() -> None:
-    from parafill.case_arrays import warn_traced
-
-    notes = Notes(3)
-    v = np.array([1.0, 2.0, 3.0])
-    assert not warn_traced(notes, np.ones(3, dtype=bool), lambda x: [f"{x * 2:g}"], v)
-    assert not warn_traced(notes, np.ones(3, dtype=bool), lambda x: [f"{x!s}"], v)
-    assert not warn_traced(notes, np.ones(3, dtype=bool),
-                           lambda x: ["big"] if math.isfinite(x) else [], v)
-    assert not notes
-    assert warn_traced(notes, np.ones(3, dtype=bool),
-                       lambda x: [f"x = {x:.2f}"] if x >= 2 else [], v)
-    assert [notes.row(i) for i in range(3)] == [[], ["x = 2.00"], ["x = 3.00"]]
-
-
-def test_the_seed_model_warnings_are_the_same_without_tracing(
-        monkeypatch: pytest.MonkeyPatch) -> None:
-    """Where tracing gives up, the batch calls the function once per distinct (v, angle):
-    the same column."""
-    import parafill.case_arrays
-
+def test_the_seed_model_batch_warnings_name_speed_and_angle() -> None:
     frame = {**{k: [v] * 4 for k, v in C9.items()},
              "velocity_m_s": [150.0, 50.0, 120.0, 3.0],
              "flight_path_angle_deg": [45.0, 90.0, 90.0, 0.0], "mass_kg": [90.72] * 3 + [900.0],
              "drag_area_m2": [30.0] * 4}
-    traced = run_batch(frame, ["mass_balance"])["warnings"].tolist()
-    refused: list[int] = []
-
-    def refuse(*args: object, **kwargs: object) -> bool:
-        refused.append(1)
-        return False
-
-    monkeypatch.setattr(parafill.case_arrays, "warn_traced", refuse)
-    assert run_batch(frame, ["mass_balance"])["warnings"].tolist() == traced
-    assert refused
-    assert "above Mach 0.3" in traced[0] and "flight_path_angle = 45 deg" in traced[0]
-    assert "below the steady descent rate" in traced[3]
+    texts = run_batch(frame, ["mass_balance"])["warnings"].tolist()
+    assert "v_L = 150 m/s is above Mach 0.3" in texts[0]
+    assert "flight_path_angle = 45 deg" in texts[0]
+    assert "Mach" not in texts[1] and "flight_path_angle" not in texts[1]
+    assert "v_L = 120 m/s is above Mach 0.3" in texts[2]
+    assert "below the steady descent rate" in texts[3]

@@ -14,9 +14,8 @@ rows that have a result, and per-row warnings and errors.
 
 from __future__ import annotations
 
-import re
 from collections import defaultdict
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 from itertools import repeat
@@ -365,119 +364,6 @@ def per_distinct_value(message: Callable[[float], str | None], values: FloatArra
 
 
 
-# ---------------------------------------------------------------- scalar message functions
-_COMPARE: dict[str, Callable[[Any, Any], Any]] = {
-    "lt": np.less, "le": np.less_equal, "gt": np.greater, "ge": np.greater_equal,
-    "eq": np.equal, "ne": np.not_equal}
-_FIELD = re.compile("\x00([0-9]+):(.*?)\x00", re.S)
-
-
-class _Trace:
-    """The branch decisions of one run of a message function: the first ones as given,
-    later ones False; each recorded as (argument, comparison, constant, outcome)."""
-
-    def __init__(self, given: tuple[bool, ...]) -> None:
-        self.given = given
-        self.decisions: list[tuple[int, str, float, bool]] = []
-
-    def decide(self, index: int, op: str, other: object) -> bool:
-        if isinstance(other, bool) or not isinstance(other, int | float):
-            raise TypeError("a traced value may only be compared with a number")
-        k = len(self.decisions)
-        outcome = self.given[k] if k < len(self.given) else False
-        self.decisions.append((index, op, float(other), outcome))
-        return outcome
-
-
-class _Traced:
-    """Argument ``index`` of a message function being traced: it can be compared with
-    numbers (the trace decides the outcome) and formatted (into a field marker); any
-    other use is a TypeError."""
-
-    __slots__ = ("index", "trace")
-    __hash__ = None  # type: ignore[assignment]
-
-    def __init__(self, index: int, trace: _Trace) -> None:
-        self.index, self.trace = index, trace
-
-    def __format__(self, spec: str) -> str:
-        return f"\x00{self.index}:{spec}\x00"
-
-    def __bool__(self) -> bool:
-        raise TypeError("a traced value has no truth value")
-
-    def __repr__(self) -> str:
-        raise TypeError("a traced value is only formatted with a format spec")
-
-    __str__ = __repr__
-
-    def __lt__(self, other: object) -> bool:
-        return self.trace.decide(self.index, "lt", other)
-
-    def __le__(self, other: object) -> bool:
-        return self.trace.decide(self.index, "le", other)
-
-    def __gt__(self, other: object) -> bool:
-        return self.trace.decide(self.index, "gt", other)
-
-    def __ge__(self, other: object) -> bool:
-        return self.trace.decide(self.index, "ge", other)
-
-    def __eq__(self, other: object) -> bool:
-        return self.trace.decide(self.index, "eq", other)
-
-    def __ne__(self, other: object) -> bool:
-        return self.trace.decide(self.index, "ne", other)
-
-
-def _as_template(message: str) -> str:
-    """A traced message as a str.format template (field markers -> numbered fields)."""
-    escaped = message.replace("{", "{{").replace("}", "}}")
-    return _FIELD.sub(lambda m: "{" + m.group(1) + (":" + m.group(2) if m.group(2) else "")
-                      + "}", escaped)
-
-
-def warn_traced(notes: Notes, rows: BoolArray, messages: Callable[..., Sequence[str]],
-                *values: NDArray[Any], max_paths: int = 32) -> bool:
-    """Add ``messages(v1, v2, ...)`` (a scalar function giving a row's messages) to each
-    row of ``rows``, without calling it row by row.
-
-    ``messages`` is run on stand-ins for its arguments that record how it compares them
-    with numbers and where it formats them, once along each of its branches; each
-    branch's condition is then evaluated on the arrays and its messages are added to
-    its rows as templates of the row's values. Checked against direct calls on up to
-    three rows of each branch. Returns False, adding nothing, when ``messages`` does
-    anything else with its arguments (arithmetic, float(), truth tests), has more than
-    ``max_paths`` branches, or a check fails: the caller then calls it row by row.
-    """
-    paths: list[tuple[list[tuple[int, str, float, bool]], list[str]]] = []
-    pending: list[tuple[bool, ...]] = [()]
-    try:
-        while pending:
-            given = pending.pop()
-            trace = _Trace(given)
-            found = list(messages(*(_Traced(k, trace) for k in range(len(values)))))
-            for k in range(len(given), len(trace.decisions)):
-                pending.append(tuple(d[3] for d in trace.decisions[:k])
-                               + (not trace.decisions[k][3],))
-            paths.append((trace.decisions, [_as_template(m) for m in found]))
-            if len(paths) > max_paths:
-                return False
-        staged = Notes(notes.n)
-        for decisions, templates in paths:
-            on = np.array(rows, dtype=bool)
-            for index, op, constant, outcome in decisions:
-                on &= _COMPARE[op](values[index], constant) == outcome
-            for k in np.flatnonzero(on)[:3].tolist():
-                row = [v[k:k + 1].tolist()[0] for v in values]
-                if list(messages(*row)) != [t.format(*row) for t in templates]:
-                    return False
-            for template in templates:
-                staged.warn(on, template, *values)
-    except (TypeError, ValueError, IndexError, KeyError):
-        return False
-    notes.extend(staged)
-    return True
 
 def nan_columns(n: int, keys: tuple[str, ...], text: tuple[str, ...] = ()) -> dict[str, Any]:
     """Empty result columns: NaN for ``keys``, None for the ``text`` keys."""

@@ -41,7 +41,6 @@ from numpy.typing import NDArray
 from ..case_arrays import ArrayOutput, CaseArrays, Notes
 from ..constants import G0, RHO0
 from ..errors import InputError, ParafillError
-from ..inputs import Case
 from ..io.fields import COLUMNS, resolve
 
 # The parsing and validation of a chunk are in batch_input.
@@ -225,25 +224,13 @@ def _mass_balance_failures(args: tuple[FloatArray, ...], inflow: FloatArray, for
     return out
 
 
-#: Below this line-stretch speed [m/s] and at the default flight-path angle the seed
-#: solver's case warnings are empty (they start at Mach 0.3, 102 m/s); only the other
-#: rows are asked, so a chunk of ordinary rows costs nothing here.
-_QUIET_BELOW_M_S = 100.0
-
-
 def _mass_balance_warnings(chunk: Chunk, rows: NDArray[np.intp], rho: FloatArray,
                            notes: Notes) -> None:
     """The seed solver's warnings on ``rows`` (air density ``rho`` there): v_L below the
-    steady descent rate (on arrays), then its case warnings. ``_case_warnings`` reads
-    only the velocity and the flight-path angle, so it gets a light stand-in for the
-    Case (a validated Case costs ~100 us a row, more than the solve), traced on arrays
-    (:func:`parafill.case_arrays.warn_traced`), or else called once per distinct
-    (velocity, angle)."""
-    from types import SimpleNamespace
-
-    from ..case_arrays import warn_traced
+    steady descent rate, then its case warnings (one_case.case_warning_rules), both on
+    arrays."""
     from ..solve.handbook import steady_descent_warnings
-    from ..solve.mass_balance.one_case import _case_warnings
+    from ..solve.mass_balance.one_case import case_warning_rules
 
     n = chunk.n
     v = chunk.values
@@ -255,26 +242,8 @@ def _mass_balance_warnings(chunk: Chunk, rows: NDArray[np.intp], rho: FloatArray
     steady_descent_warnings(notes, solved, velocity, v["payload.mass"], G0, density,
                             v["canopy.drag_area"])
     angle = _default("deployment.flight_path_angle", v["deployment.flight_path_angle"])
-
-    def case_warnings(speed: Any, gamma: Any) -> tuple[str, ...]:
-        deployment = SimpleNamespace(velocity=speed, flight_path_angle=gamma)
-        return _case_warnings(cast(Case, SimpleNamespace(deployment=deployment)))
-
-    if warn_traced(notes, solved, case_warnings, velocity, angle):
-        return
-    asked = np.flatnonzero(solved & ((velocity >= _QUIET_BELOW_M_S) | (angle != 90.0)))
-    if len(asked) == 0:
-        return
-    unique, inverse = np.unique(velocity[asked] + 1j * angle[asked], return_inverse=True)
-    found = [case_warnings(speed, gamma) for speed, gamma in
-             zip(unique.real.tolist(), unique.imag.tolist(), strict=True)]
-    inverse = inverse.ravel()
-    for position in range(max(len(f) for f in found)):
-        texts = np.array([f[position] if len(f) > position else None for f in found],
-                         dtype=object)
-        column = np.full(n, None, dtype=object)
-        column[asked] = texts[inverse]
-        notes.warn(column != None, "{}", column)  # noqa: E711 (elementwise)
+    for on, template, value in case_warning_rules(velocity, angle):
+        notes.warn(solved & on, template, value)
 
 
 def _case_arrays(chunk: Chunk) -> CaseArrays:

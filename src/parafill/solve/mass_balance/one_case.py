@@ -331,21 +331,27 @@ def solve_mass_balance(
     return replace(result, warnings=warnings)
 
 
+#: Above this line-stretch speed [m/s], Mach 0.3 at sea level (0.3 x 340.3 m/s), the seed
+#: model's incompressible flow is in doubt.
+MACH_03_SPEED_M_S = 0.3 * 340.3
+#: The seed model's case warnings as str.format templates of one value each.
+OFF_VERTICAL_WARNING = ("the seed model flies straight down with all of the weight along "
+                        "the path; flight_path_angle = {:g} deg is not used by it")
+COMPRESSIBLE_WARNING = "v_L = {:g} m/s is above Mach 0.3: the model is incompressible"
+
+
+def case_warning_rules(velocity: Any, flight_path_angle: Any) -> tuple[tuple[Any, str, Any], ...]:
+    """Where the case lies outside what the seed model assumes, as (condition, template,
+    value) on scalars or arrays (the batch formats the templates on arrays): a flight
+    path off the vertical, and v_L above Mach 0.3."""
+    return ((flight_path_angle != 90.0, OFF_VERTICAL_WARNING, flight_path_angle),
+            (velocity > MACH_03_SPEED_M_S, COMPRESSIBLE_WARNING, velocity))
+
+
 def _case_warnings(case: Case) -> tuple[str, ...]:
-    """Where the case lies outside what the seed model assumes."""
-    out = []
-    gamma = case.deployment.flight_path_angle
-    if gamma != 90.0:
-        out.append(
-            f"the seed model flies straight down with all of the weight along the path; "
-            f"flight_path_angle = {gamma:g} deg is not used by it"
-        )
-    if case.deployment.velocity > 0.3 * 340.3:
-        out.append(
-            f"v_L = {case.deployment.velocity:g} m/s is above Mach 0.3: the model is "
-            "incompressible"
-        )
-    return tuple(out)
+    """Where the case lies outside what the seed model assumes (case_warning_rules)."""
+    rules = case_warning_rules(case.deployment.velocity, case.deployment.flight_path_angle)
+    return tuple(template.format(value) for on, template, value in rules if on)
 
 
 def _slow_deployment_warnings(case: Case) -> tuple[str, ...]:
