@@ -31,12 +31,14 @@ from numba import njit, prange
 from ..mass_balance.batch_ode import _tableau
 from .kernel_model import (
     _area,
+    _descent_closed,
     _descent_excess,
     _event,
     _force,
     _rates,
     _rho,
     _speed,
+    _straight_down,
 )
 from .layout import (
     ALT,
@@ -413,6 +415,14 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
             if steady_on and _event(P, cur, 2, t_a, y, S, bx, bc) <= 0.0:
                 steady = True
                 break
+            if steady_on and _straight_down(P, y[1], S):
+                tc, reached, band_t, band_h = _descent_closed(P, cur, t_a, t_b, y, S, after,
+                                                              band_t, band_h)
+                if reached:
+                    fired = 2
+                    break
+                t_a = tc
+                continue
             in_window = (t_a < open_t) if last else True
             best = peak if in_window else after
             length = max(P[VL] * (t_b - t_a), 1.0)

@@ -152,3 +152,97 @@ def _event(P: Any, cur: Any, kind: int, t: float, y: Any, S: Any, bx: Any, bc: A
     if kind == 2:
         return _gap_steady(P, cur, t, y, S, bx, bc)
     return _gap_band(P, cur, t, y, S, bx, bc)
+
+
+# ---------------------------------------------------------------- closed-form descent
+
+#: |cos gamma| at or below which a constant-density descent is taken as straight down
+#: (:func:`_straight_down`): gamma then moves by m g cos(gamma)/p, about 1e-12 rad/s at
+#: most, and sin(gamma) by its square; the flight-path angle 90 deg gives 6e-17.
+VERTICAL_COS: float = 1e-12
+
+
+@njit(**_JIT)
+def _straight_down(P: Any, gamma: float, S: Any) -> bool:
+    """True when the descent after the opening has the closed form of
+    :func:`_descent_closed`: constant density, gravity, straight down (|cos gamma| <=
+    VERTICAL_COS), and a steady tolerance above |cos gamma| (else it never stops)."""
+    cg = abs(math.cos(gamma))
+    return (math.isnan(P[ALT]) and P[G] > 0.0 and math.sin(gamma) > 0.0
+            and cg <= VERTICAL_COS and S[S_STEADY] > cg)
+
+
+@njit(**_JIT)
+def _rapidity(u: float) -> float:
+    """x with u = tanh(x) (u < 1) or u = coth(x) (u > 1): atanh(min(u, 1/u))."""
+    return math.atanh(u) if u < 1.0 else math.atanh(1.0 / u)
+
+
+@njit(**_JIT)
+def _log_ratio(x: float, x0: float, below: bool) -> float:
+    """ln(cosh x/cosh x0) (below) or ln(sinh x/sinh x0), for x >= x0 > 0, without
+    overflow: x - x0 + ln((1 +- e^-2x)/(1 +- e^-2x0))."""
+    if below:
+        return x - x0 + math.log1p(math.exp(-2.0 * x)) - math.log1p(math.exp(-2.0 * x0))
+    return x - x0 + math.log(-math.expm1(-2.0 * x)) - math.log(-math.expm1(-2.0 * x0))
+
+
+@njit(**_JIT)
+def _descent_closed(P: Any, cur: Any, t0: float, t1: float, y: Any, S: Any, after: Any,
+                    band_t: float, band_h: float) -> tuple[float, bool, float, float]:
+    """The descent after the opening, straight down at constant density (_straight_down),
+    in closed form instead of steps: (end time, steady, band time, band altitude);
+    y advanced to the end, the largest force into after (force, time).
+
+    With the drag area, the density and so the added mass constant after the opening,
+    models.drag_area_growth.trajectory_rates with gamma fixed are (m + m_a) dv/dt =
+    m g sin(gamma) - rho (C_D S) v^2/2: with u = v/v_inf, v_inf = (2 m g sin(gamma)/(rho
+    C_D S))^(1/2) and k = m g sin(gamma)/((m + m_a) v_inf), du/dt = k (1 - u^2), so
+    u = tanh(x) from below or coth(x) from above, x = x0 + k (t - t0), and the distance
+    s - s0 = (v_inf/k) ln(cosh x/cosh x0) (or sinh), the classical solution of a fall
+    with quadratic drag (as calibrate.forward.constant_area_speed). The stop and the
+    band are where the one-case run finds them: the first time the steady gap
+    (_gap_steady: |v - v_t|/v_t - steady_tolerance, as v_q = v_t at constant density)
+    or the band gap (_gap_band) reaches zero, both monotone here; the force rho (C_D
+    S) v^2/2 is monotone too, so its largest value is at t0 or at the end. Called with
+    both gaps positive at t0 (the caller checked them)."""
+    rho = P[RHOC]
+    area = _area(cur, t0)
+    big = P[M] + _added(P, rho, area)
+    sg, cg = math.sin(y[1]), math.cos(y[1])
+    weight = P[M] * P[G] * sg
+    half = 0.5 * rho * area
+    v_inf = math.sqrt(weight / half)
+    k = weight / (big * v_inf)
+    vt = math.sqrt(2.0 * P[M] * P[G] / (rho * P[CDSF]))
+    v0 = y[0] / big
+    u0 = v0 / v_inf
+    if half * v0 * v0 > after[0]:
+        after[0], after[1] = half * v0 * v0, t0
+    below = v0 < vt
+    x0 = _rapidity(u0)
+    sign = -1.0 if below else 1.0
+    # the stop: |v - v_t| = tol v_t, on the side v starts from
+    u_stop = vt * (1.0 + sign * S[S_STEADY]) / v_inf
+    t_stop = t0 + (_rapidity(u_stop) - x0) / k
+    steady = t_stop <= t1
+    t_end = t_stop if steady else t1
+    x = x0 + k * (t_end - t0)
+    u = math.tanh(x) if below else 1.0 / math.tanh(x)
+    ds = (v_inf / k) * _log_ratio(x, x0, below)
+    if math.isnan(band_t):
+        # the band: |v sin(gamma) - v_t| = band v_t
+        u_band = vt * (1.0 + sign * S[S_BAND]) / (sg * v_inf)
+        x_b = _rapidity(u_band)
+        t_b = t0 + (x_b - x0) / k
+        if t_b <= t_end:
+            band_t = t_b
+            band_h = y[3] - sg * (v_inf / k) * _log_ratio(x_b, x0, below)
+    v = u * v_inf
+    if half * v * v > after[0]:
+        after[0], after[1] = half * v * v, t_end
+    y[0] = big * v
+    y[2] += cg * ds
+    y[3] -= sg * ds
+    y[4] += ds
+    return t_end, steady, band_t, band_h
