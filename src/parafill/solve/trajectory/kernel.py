@@ -28,7 +28,6 @@ from typing import Any
 import numpy as np
 from numba import njit, prange
 
-from ..mass_balance.batch_ode import _tableau
 from .kernel_model import (
     _area,
     _descent_closed,
@@ -39,6 +38,18 @@ from .kernel_model import (
     _rho,
     _speed,
     _straight_down,
+)
+from .kernel_steps import (
+    _JIT,
+    _edge_peak,
+    _err,
+    _kink_crossing,
+    _kink_crossing_possible,
+    _make_dense,
+    _root,
+    _state_in,
+    _step,
+    _track,
 )
 from .layout import (
     ALT,
@@ -87,271 +98,6 @@ from .layout import (
     M,
 )
 
-_A, _B, _C, _E3, _E5 = (np.ascontiguousarray(a, dtype=np.float64) for a in _tableau())
-
-
-def _dense_tableau() -> tuple[Any, ...]:
-    """scipy DOP853's dense-output stages and interpolation weights (its A_EXTRA,
-    C_EXTRA and D: three extra stages, a 7th-order interpolant)."""
-    from scipy.integrate import DOP853
-
-    return DOP853.A_EXTRA, DOP853.C_EXTRA, DOP853.D
-
-
-_AX, _CX, _DD = (np.ascontiguousarray(a, dtype=np.float64) for a in _dense_tableau())
-_JIT: dict[str, Any] = {"cache": True, "error_model": "numpy"}
-
-
-@njit(**_JIT)
-def _step(P: Any, cur: Any, t: float, y: Any, h: float, K: Any, ynew: Any, tmp: Any,
-          bx: Any, bc: Any) -> None:
-    """One DOP853 step from (t, y), K[0] = rates at (t, y): ynew, K[1:13] (tmp: a
-    work vector)."""
-    for s in range(1, 12):
-        for i in range(5):
-            acc = 0.0
-            for k in range(s):
-                acc += _A[s, k] * K[k, i]
-            tmp[i] = y[i] + h * acc
-        _rates(P, cur, t + _C[s] * h, tmp, K[s], bx, bc)
-    for i in range(5):
-        acc = 0.0
-        for k in range(12):
-            acc += _B[k] * K[k, i]
-        ynew[i] = y[i] + h * acc
-    _rates(P, cur, t + h, ynew, K[12], bx, bc)
-
-
-@njit(**_JIT)
-def _err(K: Any, h: float, y: Any, ynew: Any, atol: Any, rtol: float) -> float:
-    """scipy DOP853's error norm."""
-    e5n = 0.0
-    e3n = 0.0
-    for i in range(5):
-        a5 = 0.0
-        a3 = 0.0
-        for k in range(13):
-            a5 += _E5[k] * K[k, i]
-            a3 += _E3[k] * K[k, i]
-        sc = atol[i] + rtol * max(abs(y[i]), abs(ynew[i]))
-        e5n += (a5 / sc) ** 2
-        e3n += (a3 / sc) ** 2
-    if e5n == 0.0 and e3n == 0.0:
-        return 0.0
-    d = e5n + 0.01 * e3n
-    if not math.isfinite(d):
-        return math.inf
-    return abs(h) * e5n / math.sqrt(d * 5.0)
-
-
-@njit(**_JIT)
-def _make_dense(P: Any, cur: Any, t0: float, y0: Any, h: float, y1: Any, K: Any, D: Any,
-                tmp: Any, bx: Any, bc: Any) -> None:
-    """The dense output of the accepted step (t0, y0) -> (t0 + h, y1), as scipy's
-    DOP853 builds it: K (16, 5) holds the step's 13 stage rates and gets the 3 extra
-    ones; D (10, 5) gets the interpolant (rows 0-6), y0 (row 7), (t0, h) (row 8)."""
-    for r in range(3):
-        st = 13 + r
-        for i in range(5):
-            acc = 0.0
-            for k in range(st):
-                acc += _AX[r, k] * K[k, i]
-            tmp[i] = y0[i] + h * acc
-        _rates(P, cur, t0 + _CX[r] * h, tmp, K[st], bx, bc)
-    for i in range(5):
-        dy = y1[i] - y0[i]
-        D[0, i] = dy
-        D[1, i] = h * K[0, i] - dy
-        D[2, i] = 2.0 * dy - h * (K[12, i] + K[0, i])
-        for r in range(4):
-            acc = 0.0
-            for k in range(16):
-                acc += _DD[r, k] * K[k, i]
-            D[3 + r, i] = h * acc
-        D[7, i] = y0[i]
-    D[8, 0] = t0
-    D[8, 1] = h
-
-
-@njit(**_JIT)
-def _state_in(D: Any, t: float) -> Any:
-    """The state at t from a dense step D (_make_dense), in D's row 9 (valid until the
-    next call): scipy's Dop853DenseOutput."""
-    out = D[9]
-    x = (t - D[8, 0]) / D[8, 1]
-    for i in range(5):
-        yi = 0.0
-        for j in range(7):
-            yi += D[6 - j, i]
-            yi *= x if j % 2 == 0 else 1.0 - x
-        out[i] = yi + D[7, i]
-    return out
-
-
-@njit(**_JIT)
-def _force_in(P: Any, cur: Any, D: Any, t: float, bx: Any, bc: Any) -> float:
-    return _force(P, cur, t, _state_in(D, t), bx, bc)
-
-
-@njit(**_JIT)
-def _golden_peak(P: Any, cur: Any, D: Any, lo: float, hi: float, bx: Any,
-                 bc: Any) -> tuple[float, float]:
-    """(max F, its t) on [lo, hi] within the dense step D: Brent's method
-    (golden section with parabolic steps; R. P. Brent, Algorithms for Minimization
-    without Derivatives, 1973, ch. 5), to 1e-10 of t."""
-    gold = 0.3819660112501051
-    a, b = lo, hi
-    x = w = v = a + gold * (b - a)
-    fx = fw = fv = -_force_in(P, cur, D, x, bx, bc)
-    d = e = 0.0
-    for _ in range(100):
-        xm = 0.5 * (a + b)
-        tol1 = 1e-10 * abs(x) + 1e-300
-        tol2 = 2.0 * tol1
-        if abs(x - xm) <= tol2 - 0.5 * (b - a):
-            break
-        golden_step = True
-        if abs(e) > tol1:
-            r = (x - w) * (fx - fv)
-            q = (x - v) * (fx - fw)
-            p = (x - v) * q - (x - w) * r
-            q = 2.0 * (q - r)
-            if q > 0.0:
-                p = -p
-            q = abs(q)
-            e_old = e
-            e = d
-            if abs(p) < abs(0.5 * q * e_old) and q * (a - x) < p < q * (b - x):
-                d = p / q
-                u = x + d
-                if u - a < tol2 or b - u < tol2:
-                    d = tol1 if xm >= x else -tol1
-                golden_step = False
-        if golden_step:
-            e = (a - x) if x >= xm else (b - x)
-            d = gold * e
-        u = x + d if abs(d) >= tol1 else x + (tol1 if d > 0.0 else -tol1)
-        fu = -_force_in(P, cur, D, u, bx, bc)
-        if fu <= fx:
-            if u >= x:
-                a = x
-            else:
-                b = x
-            v, w, x = w, x, u
-            fv, fw, fx = fw, fx, fu
-        else:
-            if u < x:
-                a = u
-            else:
-                b = u
-            if fu <= fw or w == x:
-                v, w = w, u
-                fv, fw = fw, fu
-            elif fu <= fv or v == x or v == w:
-                v, fv = u, fu
-    return -fx, x
-
-
-@njit(**_JIT)
-def _root(P: Any, cur: Any, kind: int, t0: float, y0: Any, t1: float, S: Any, D: Any,
-          bx: Any, bc: Any) -> float:
-    """A zero of an event function inside the dense step D, (t0, y0) -> t1, where it changes
-    sign, by the Illinois method (regula falsi with halving); the end of the final
-    bracket on t1's side."""
-    a, b = t0, t1
-    fa = _event(P, cur, kind, a, y0, S, bx, bc)
-    fb = _event(P, cur, kind, b, _state_in(D, b), S, bx, bc)
-    if (fa > 0.0) == (fb > 0.0):
-        return t1
-    side = 0
-    for _ in range(100):
-        if b - a <= 1e-13 * max(abs(b), 1.0):
-            break
-        c = (a * fb - b * fa) / (fb - fa)
-        if not a < c < b:
-            c = 0.5 * (a + b)
-        fc = _event(P, cur, kind, c, _state_in(D, c), S, bx, bc)
-        if fc == 0.0:
-            return c
-        if (fc > 0.0) == (fa > 0.0):
-            a, fa = c, fc
-            if side == -1:
-                fb *= 0.5
-            side = -1
-        else:
-            b, fb = c, fc
-            if side == 1:
-                fa *= 0.5
-            side = 1
-    return b
-
-
-@njit(**_JIT)
-def _kink_crossing_possible(h0: float, h1: float, kinks: Any) -> bool:
-    for kb in kinks:
-        if abs(h0 - kb) > 1e-6 and (h0 - kb) * (h1 - kb) <= 0.0:
-            return True
-    return False
-
-
-@njit(**_JIT)
-def _kink_crossing(D: Any, t0: float, h0: float, t1: float, h1: float,
-                   kinks: Any) -> float:
-    """The first time in (t0, t1] at which the altitude crosses a density kink
-    (one_case.DENSITY_KINKS_M), by the Illinois method on the dense step D; NaN if none.
-    A kink within 1e-6 m of h0 is the one the step starts on (one_case.KINK_CLEARANCE_M)."""
-    best = math.nan
-    for kb in kinks:
-        if abs(h0 - kb) <= 1e-6 or (h0 - kb) * (h1 - kb) > 0.0:
-            continue
-        a, b = t0, t1
-        fa, fb = h0 - kb, h1 - kb
-        side = 0
-        for _ in range(100):
-            if b - a <= 1e-13 * max(abs(b), 1.0):
-                break
-            c = (a * fb - b * fa) / (fb - fa)
-            if not a < c < b:
-                c = 0.5 * (a + b)
-            fc = _state_in(D, c)[3] - kb
-            if fc == 0.0:
-                a = b = c
-                break
-            if (fc > 0.0) == (fa > 0.0):
-                a, fa = c, fc
-                if side == -1:
-                    fb *= 0.5
-                side = -1
-            else:
-                b, fb = c, fc
-                if side == 1:
-                    fa *= 0.5
-                side = 1
-        if math.isnan(best) or b < best:
-            best = b
-    return best
-
-
-@njit(**_JIT)
-def _track(best: Any, f: float, t: float) -> None:
-    if f > best[0]:
-        best[0] = f
-        best[1] = t
-
-
-@njit(**_JIT)
-def _refine(P: Any, cur: Any, R: Any, Da: Any, Db: Any, best: Any, bx: Any,
-            bc: Any) -> None:
-    """Refinement of a piece's best step-end sample: over the step that ended there
-    (dense Da, R[0] to R[1]) and the step after it (dense Db, R[1] to R[2]); the larger
-    into best (force, time)."""
-    if R[1] > R[0]:
-        f, t = _golden_peak(P, cur, Da, R[0], R[1], bx, bc)
-        _track(best, f, t)
-    if R[2] > R[1]:
-        f, t = _golden_peak(P, cur, Db, R[1], R[2], bx, bc)
-        _track(best, f, t)
-
 
 @njit(**_JIT)
 def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
@@ -366,15 +112,14 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
     cur = np.zeros(7)
     ynew = np.empty(5)
     K = np.empty((16, 5))
-    Dw = np.empty((10, 5))
-    Da = np.zeros((10, 5))
-    Db = np.zeros((10, 5))
+    Kp = np.empty((16, 5))
+    Dw = np.zeros((10, 5))
     Dp = np.zeros((10, 5))
+    yp0 = np.empty(5)
     tmp = np.empty(5)
     atol = np.empty(5)
     peak = np.array([-1.0, 0.0])
     after = np.array([-1.0, 0.0])
-    R = np.zeros(3)
     steps_left = int(S[S_MAXSTEPS])
     t, area = 0.0, S[S_AREA0]
     full_t = open_t = band_t = band_h = v_full = s_full = math.nan
@@ -399,7 +144,7 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
             full_t, open_t = filled, opened
         else:
             end = ST[i, 3]
-        bounds = np.unique(np.array([min(filled, end), min(opened, end), end]))
+        bounds = (min(filled, end), min(opened, end), end)  # sorted: t_k >= 0
         t_a = t
         tc = t
         fired = -1
@@ -432,15 +177,17 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
             atol[3] = S[S_ATOL] * max(length, abs(y[3]))
             atol[4] = S[S_ATOL] * length
             _rates(P, cur, t_a, y, K[0], bx, bc)
-            best_f = _force(P, cur, t_a, y, bx, bc)
-            _track(best, best_f, t_a)
-            R[0] = R[1] = R[2] = t_a
-            need_next = True
-            # every local maximum of the step-end forces inside the opening window is
-            # refined over the two steps around it (one_case._peak refines its highest
-            # local maxima), not only the piece's largest sample: two close humps
-            have_prev = False
-            f_pp, f_p, tp0 = -math.inf, best_f, t_a
+            f_a = _force(P, cur, t_a, y, bx, bc)
+            _track(best, f_a, t_a)
+            # the force is sampled at the piece's start and every step end; every
+            # interior local maximum of the samples is refined over the two steps around
+            # it (summary.max_force refines its highest local maxima), one at either end
+            # of the piece over the step next to it (_edge_peak); a step's dense output
+            # is built when that needs it (or an event, a kink or the band)
+            nstep = 0
+            f_pp, f_p = -math.inf, f_a
+            tp0 = hp = t_a
+            dense_p = False
             hstep = max(min(0.01 * (t_b - t_a), 1e-3), 1e-12 * max(t_b, 1.0))
             tc = t_a
             while tc < t_b:
@@ -515,42 +262,42 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
                         band_h = _state_in(Dw, band_t)[3]
                 fn = _force(P, cur, tn, ynew, bx, bc)
                 _track(best, fn, tn)
-                if in_window:
+                nstep += 1
+                if nstep >= 2 and f_p > f_pp and f_p >= fn:
+                    if not dense_p:
+                        _make_dense(P, cur, tp0, yp0, hp, y, Kp, Dp, tmp, bx, bc)
+                        dense_p = True
                     if not dense:
                         _make_dense(P, cur, tc, y, hh, ynew, K, Dw, tmp, bx, bc)
                         dense = True
-                    if have_prev and f_p > f_pp and f_p >= fn:
-                        f_1, t_1 = _golden_peak(P, cur, Dp, tp0, tc, bx, bc)
-                        _track(best, f_1, t_1)
-                        f_2, t_2 = _golden_peak(P, cur, Dw, tc, tn, bx, bc)
-                        _track(best, f_2, t_2)
-                    Dp[:, :] = Dw
-                    have_prev = True
-                    f_pp, f_p, tp0 = f_p, fn, tc
-                if need_next or fn > best_f:
+                    _edge_peak(P, cur, Dp, tp0, tc, f_p, False, best, bx, bc)
+                    _edge_peak(P, cur, Dw, tc, tn, f_p, True, best, bx, bc)
+                first = nstep == 1 and f_a >= fn
+                final = (fired >= 1 or tn >= t_b) and fn > f_p
+                if (first or final) and tn > tc:
                     if not dense:
                         _make_dense(P, cur, tc, y, hh, ynew, K, Dw, tmp, bx, bc)
                         dense = True
-                if need_next:
-                    R[2] = tn
-                    Db[:, :] = Dw
-                    need_next = False
-                if fn > best_f:
-                    best_f = fn
-                    R[0], R[1], R[2] = tc, tn, tn
-                    Da[:, :] = Dw
-                    need_next = True
+                    if first:
+                        _edge_peak(P, cur, Dw, tc, tn, f_a, True, best, bx, bc)
+                    else:
+                        _edge_peak(P, cur, Dw, tc, tn, fn, False, best, bx, bc)
+                f_pp, f_p = f_p, fn
                 fac = 10.0 if e == 0.0 else 0.9 * e ** (-1.0 / 8.0)
                 hstep = hh * min(10.0, max(0.2, fac))
+                # this step becomes the previous one: its start, stages and dense output
+                yp0[:] = y
+                tp0, hp, dense_p = tc, hh, dense
                 y[:] = ynew
+                K, Kp = Kp, K
+                Dw, Dp = Dp, Dw
                 if kinked:
                     _rates(P, cur, tn, y, K[0], bx, bc)
                 else:
-                    K[0, :] = K[12, :]
+                    K[0, :] = Kp[12, :]
                 tc = tn
                 if fired >= 1:
                     break
-            _refine(P, cur, R, Da, Db, best, bx, bc)
             if fired >= 1:
                 break
             t_a = tc

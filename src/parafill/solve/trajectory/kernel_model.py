@@ -91,9 +91,17 @@ def _speed(P: Any, cur: Any, t: float, y: Any, bx: Any, bc: Any) -> tuple[float,
 
 
 @njit(**_JIT)
-def _force(P: Any, cur: Any, t: float, y: Any, bx: Any, bc: Any) -> float:
-    v, rho, a = _speed(P, cur, t, y, bx, bc)
+def _force_ph(P: Any, cur: Any, t: float, p: float, h: float, bx: Any, bc: Any) -> float:
+    """The drag force rho (C_D S) v^2/2 [N] at t, momentum p and altitude h."""
+    rho = _rho(P, h, bx, bc)[0]
+    a = _area(cur, t)
+    v = p / (P[M] + _added(P, rho, a))
     return 0.5 * rho * a * v * v
+
+
+@njit(**_JIT)
+def _force(P: Any, cur: Any, t: float, y: Any, bx: Any, bc: Any) -> float:
+    return _force_ph(P, cur, t, y[0], y[3], bx, bc)
 
 
 @njit(**_JIT)

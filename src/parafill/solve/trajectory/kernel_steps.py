@@ -1,0 +1,299 @@
+"""The integrator inside the compiled drag-area growth kernel (:mod:`.kernel`), for
+scalars: scipy's DOP853 tableau (Hairer, Norsett & Wanner, Solving ODEs I, Sec. II.10)
+with scipy's error norm and 7th-order dense output; on the dense output, a force
+maximum by Brent's method and an event or a density kink by the Illinois method."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from ..mass_balance.batch_ode import _tableau
+from .kernel_model import _event, _force_ph, _rates
+
+_A, _B, _C, _E3, _E5 = (np.ascontiguousarray(a, dtype=np.float64) for a in _tableau())
+
+
+def _dense_tableau() -> tuple[Any, ...]:
+    """scipy DOP853's dense-output stages and interpolation weights (its A_EXTRA,
+    C_EXTRA and D: three extra stages, a 7th-order interpolant)."""
+    from scipy.integrate import DOP853
+
+    return DOP853.A_EXTRA, DOP853.C_EXTRA, DOP853.D
+
+
+_AX, _CX, _DD = (np.ascontiguousarray(a, dtype=np.float64) for a in _dense_tableau())
+_JIT: dict[str, Any] = {"cache": True, "error_model": "numpy"}
+
+
+@njit(**_JIT)
+def _step(P: Any, cur: Any, t: float, y: Any, h: float, K: Any, ynew: Any, tmp: Any,
+          bx: Any, bc: Any) -> None:
+    """One DOP853 step from (t, y), K[0] = rates at (t, y): ynew, K[1:13] (tmp: a
+    work vector)."""
+    for s in range(1, 12):
+        for i in range(5):
+            acc = 0.0
+            for k in range(s):
+                acc += _A[s, k] * K[k, i]
+            tmp[i] = y[i] + h * acc
+        _rates(P, cur, t + _C[s] * h, tmp, K[s], bx, bc)
+    for i in range(5):
+        acc = 0.0
+        for k in range(12):
+            acc += _B[k] * K[k, i]
+        ynew[i] = y[i] + h * acc
+    _rates(P, cur, t + h, ynew, K[12], bx, bc)
+
+
+@njit(**_JIT)
+def _err(K: Any, h: float, y: Any, ynew: Any, atol: Any, rtol: float) -> float:
+    """scipy DOP853's error norm."""
+    e5n = 0.0
+    e3n = 0.0
+    for i in range(5):
+        a5 = 0.0
+        a3 = 0.0
+        for k in range(13):
+            a5 += _E5[k] * K[k, i]
+            a3 += _E3[k] * K[k, i]
+        sc = atol[i] + rtol * max(abs(y[i]), abs(ynew[i]))
+        e5n += (a5 / sc) ** 2
+        e3n += (a3 / sc) ** 2
+    if e5n == 0.0 and e3n == 0.0:
+        return 0.0
+    d = e5n + 0.01 * e3n
+    if not math.isfinite(d):
+        return math.inf
+    return abs(h) * e5n / math.sqrt(d * 5.0)
+
+
+@njit(**_JIT)
+def _make_dense(P: Any, cur: Any, t0: float, y0: Any, h: float, y1: Any, K: Any, D: Any,
+                tmp: Any, bx: Any, bc: Any) -> None:
+    """The dense output of the accepted step (t0, y0) -> (t0 + h, y1), as scipy's
+    DOP853 builds it: K (16, 5) holds the step's 13 stage rates and gets the 3 extra
+    ones; D (10, 5) gets the interpolant (rows 0-6), y0 (row 7), (t0, h) (row 8)."""
+    for r in range(3):
+        st = 13 + r
+        for i in range(5):
+            acc = 0.0
+            for k in range(st):
+                acc += _AX[r, k] * K[k, i]
+            tmp[i] = y0[i] + h * acc
+        _rates(P, cur, t0 + _CX[r] * h, tmp, K[st], bx, bc)
+    for i in range(5):
+        dy = y1[i] - y0[i]
+        D[0, i] = dy
+        D[1, i] = h * K[0, i] - dy
+        D[2, i] = 2.0 * dy - h * (K[12, i] + K[0, i])
+        for r in range(4):
+            acc = 0.0
+            for k in range(16):
+                acc += _DD[r, k] * K[k, i]
+            D[3 + r, i] = h * acc
+        D[7, i] = y0[i]
+    D[8, 0] = t0
+    D[8, 1] = h
+
+
+@njit(**_JIT)
+def _state_in(D: Any, t: float) -> Any:
+    """The state at t from a dense step D (_make_dense), in D's row 9 (valid until the
+    next call): scipy's Dop853DenseOutput."""
+    out = D[9]
+    x = (t - D[8, 0]) / D[8, 1]
+    for i in range(5):
+        yi = 0.0
+        for j in range(7):
+            yi += D[6 - j, i]
+            yi *= x if j % 2 == 0 else 1.0 - x
+        out[i] = yi + D[7, i]
+    return out
+
+
+@njit(**_JIT)
+def _component(D: Any, x: float, i: int) -> float:
+    """Component i of the dense step D at the step fraction x (as _state_in)."""
+    yi = 0.0
+    for j in range(7):
+        yi += D[6 - j, i]
+        yi *= x if j % 2 == 0 else 1.0 - x
+    return yi + D[7, i]
+
+
+@njit(**_JIT)
+def _force_in(P: Any, cur: Any, D: Any, t: float, bx: Any, bc: Any) -> float:
+    """The drag force at t from a dense step D: only p and h are interpolated."""
+    x = (t - D[8, 0]) / D[8, 1]
+    return _force_ph(P, cur, t, _component(D, x, 0), _component(D, x, 3), bx, bc)
+
+
+@njit(**_JIT)
+def _peak_search(P: Any, cur: Any, D: Any, lo: float, hi: float, x: float, fx: float,
+                 bx: Any, bc: Any) -> tuple[float, float]:
+    """(max F, its t) on [lo, hi] within the dense step D, to 1e-10 of t: Brent's method
+    (golden section with parabolic steps; R. P. Brent, Algorithms for Minimization
+    without Derivatives, 1973, ch. 5), started from a point x inside (force fx) that
+    brackets the maximum (fx above the force at both ends)."""
+    gold = 0.3819660112501051
+    a, b = lo, hi
+    w = v = x
+    fx = fw = fv = -fx
+    d = e = 0.0
+    for _ in range(100):
+        xm = 0.5 * (a + b)
+        tol1 = 1e-10 * abs(x) + 1e-300
+        tol2 = 2.0 * tol1
+        if abs(x - xm) <= tol2 - 0.5 * (b - a):
+            break
+        golden_step = True
+        if abs(e) > tol1:
+            r = (x - w) * (fx - fv)
+            q = (x - v) * (fx - fw)
+            p = (x - v) * q - (x - w) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = abs(q)
+            e_old = e
+            e = d
+            if abs(p) < abs(0.5 * q * e_old) and q * (a - x) < p < q * (b - x):
+                d = p / q
+                u = x + d
+                if u - a < tol2 or b - u < tol2:
+                    d = tol1 if xm >= x else -tol1
+                golden_step = False
+        if golden_step:
+            e = (a - x) if x >= xm else (b - x)
+            d = gold * e
+        u = x + d if abs(d) >= tol1 else x + (tol1 if d > 0.0 else -tol1)
+        fu = -_force_in(P, cur, D, u, bx, bc)
+        if fu <= fx:
+            if u >= x:
+                a = x
+            else:
+                b = x
+            v, w, x = w, x, u
+            fv, fw, fx = fw, fx, fu
+        else:
+            if u < x:
+                a = u
+            else:
+                b = u
+            if fu <= fw or w == x:
+                v, w = w, u
+                fv, fw = fw, fu
+            elif fu <= fv or v == x or v == w:
+                v, fv = u, fu
+    return -fx, x
+
+
+#: Beside a sample that is a maximum of the samples, the force is probed this fraction
+#: of the step inside it: only if it rises there is a higher maximum inside the step
+#: to search for (a smooth maximum, or a hump next to a corner at a density kink).
+HUMP_PROBE: float = 1e-6
+
+
+@njit(**_JIT)
+def _edge_peak(P: Any, cur: Any, D: Any, lo: float, hi: float, f_edge: float,
+               at_lo: bool, best: Any, bx: Any, bc: Any) -> None:
+    """The sample at lo (at_lo) or at hi of the dense step D is a maximum of the
+    samples, force f_edge (already tracked): the step is searched (_peak_search) if
+    the force rises from that end into it (probed HUMP_PROBE of the step in), the
+    maximum found into best (force, time)."""
+    probe = lo + HUMP_PROBE * (hi - lo) if at_lo else hi - HUMP_PROBE * (hi - lo)
+    f = _force_in(P, cur, D, probe, bx, bc)
+    if f > f_edge:
+        f, t = _peak_search(P, cur, D, lo, hi, probe, f, bx, bc)
+        _track(best, f, t)
+
+
+@njit(**_JIT)
+def _root(P: Any, cur: Any, kind: int, t0: float, y0: Any, t1: float, S: Any, D: Any,
+          bx: Any, bc: Any) -> float:
+    """A zero of an event function inside the dense step D, (t0, y0) -> t1, where it changes
+    sign, by the Illinois method (regula falsi with halving); the end of the final
+    bracket on t1's side."""
+    a, b = t0, t1
+    fa = _event(P, cur, kind, a, y0, S, bx, bc)
+    fb = _event(P, cur, kind, b, _state_in(D, b), S, bx, bc)
+    if (fa > 0.0) == (fb > 0.0):
+        return t1
+    side = 0
+    for _ in range(100):
+        if b - a <= 1e-13 * max(abs(b), 1.0):
+            break
+        c = (a * fb - b * fa) / (fb - fa)
+        if not a < c < b:
+            c = 0.5 * (a + b)
+        fc = _event(P, cur, kind, c, _state_in(D, c), S, bx, bc)
+        if fc == 0.0:
+            return c
+        if (fc > 0.0) == (fa > 0.0):
+            a, fa = c, fc
+            if side == -1:
+                fb *= 0.5
+            side = -1
+        else:
+            b, fb = c, fc
+            if side == 1:
+                fa *= 0.5
+            side = 1
+    return b
+
+
+@njit(**_JIT)
+def _kink_crossing_possible(h0: float, h1: float, kinks: Any) -> bool:
+    for kb in kinks:
+        if abs(h0 - kb) > 1e-6 and (h0 - kb) * (h1 - kb) <= 0.0:
+            return True
+    return False
+
+
+@njit(**_JIT)
+def _kink_crossing(D: Any, t0: float, h0: float, t1: float, h1: float,
+                   kinks: Any) -> float:
+    """The first time in (t0, t1] at which the altitude crosses a density kink
+    (one_case.DENSITY_KINKS_M), by the Illinois method on the dense step D; NaN if none.
+    A kink within 1e-6 m of h0 is the one the step starts on (one_case.KINK_CLEARANCE_M)."""
+    best = math.nan
+    for kb in kinks:
+        if abs(h0 - kb) <= 1e-6 or (h0 - kb) * (h1 - kb) > 0.0:
+            continue
+        a, b = t0, t1
+        fa, fb = h0 - kb, h1 - kb
+        side = 0
+        for _ in range(100):
+            if b - a <= 1e-13 * max(abs(b), 1.0):
+                break
+            c = (a * fb - b * fa) / (fb - fa)
+            if not a < c < b:
+                c = 0.5 * (a + b)
+            fc = _state_in(D, c)[3] - kb
+            if fc == 0.0:
+                a = b = c
+                break
+            if (fc > 0.0) == (fa > 0.0):
+                a, fa = c, fc
+                if side == -1:
+                    fb *= 0.5
+                side = -1
+            else:
+                b, fb = c, fc
+                if side == 1:
+                    fa *= 0.5
+                side = 1
+        if math.isnan(best) or b < best:
+            best = b
+    return best
+
+
+@njit(**_JIT)
+def _track(best: Any, f: float, t: float) -> None:
+    if f > best[0]:
+        best[0] = f
+        best[1] = t
