@@ -116,6 +116,7 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
     Dw = np.zeros((10, 5))
     Dp = np.zeros((10, 5))
     yp0 = np.empty(5)
+    ys = np.empty(5)
     tmp = np.empty(5)
     atol = np.empty(5)
     peak = np.array([-1.0, 0.0])
@@ -176,7 +177,7 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
             atol[2] = S[S_ATOL] * length
             atol[3] = S[S_ATOL] * max(length, abs(y[3]))
             atol[4] = S[S_ATOL] * length
-            _rates(P, cur, t_a, y, K[0], bx, bc)
+            _rates(P, cur, t_a, y, K, 0, bx, bc)
             f_a = _force(P, cur, t_a, y, bx, bc)
             _track(best, f_a, t_a)
             # the force is sampled at the piece's start and every step end; every
@@ -216,13 +217,13 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
                     _make_dense(P, cur, tc, y, hh, ynew, K, Dw, tmp, bx, bc)
                     dense = True
                 if ev0:
-                    fired, t_ev = 0, _root(P, cur, 0, tc, y, tn, S, Dw, bx, bc)
+                    fired, t_ev = 0, _root(P, cur, 0, tc, y, tn, S, Dw, ys, bx, bc)
                 if ev1:
-                    t1 = _root(P, cur, 1, tc, y, tn, S, Dw, bx, bc)
+                    t1 = _root(P, cur, 1, tc, y, tn, S, Dw, ys, bx, bc)
                     if fired < 0 or t1 < t_ev:
                         fired, t_ev = 1, t1
                 if ev2:
-                    t2 = _root(P, cur, 2, tc, y, tn, S, Dw, bx, bc)
+                    t2 = _root(P, cur, 2, tc, y, tn, S, Dw, ys, bx, bc)
                     if fired < 0 or t2 < t_ev:
                         fired, t_ev = 2, t2
                 # a density kink crossed first ends the step there (one_case "layer")
@@ -237,7 +238,7 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
                         fired, t_ev, kinked = -1, t_k, True
                 if fired >= 0 or kinked:
                     tn = t_ev
-                    ynew[:] = _state_in(Dw, tn)
+                    _state_in(Dw, tn, ynew)
                 if fired == 0:
                     out[O_STATUS] = STALL
                     return
@@ -251,15 +252,15 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
                             if not dense:
                                 _make_dense(P, cur, tc, y, hh, ynew, K, Dw, tmp, bx, bc)
                                 dense = True
-                            inside = _root(P, cur, 4, tc, y, tn, S, Dw, bx, bc)
+                            inside = _root(P, cur, 4, tc, y, tn, S, Dw, ys, bx, bc)
                         else:
                             inside = math.nan
                     if not math.isnan(inside):
                         if not dense:
                             _make_dense(P, cur, tc, y, hh, ynew, K, Dw, tmp, bx, bc)
                             dense = True
-                        band_t = _root(P, cur, 3, tc, y, inside, S, Dw, bx, bc)
-                        band_h = _state_in(Dw, band_t)[3]
+                        band_t = _root(P, cur, 3, tc, y, inside, S, Dw, ys, bx, bc)
+                        band_h = _state_in(Dw, band_t, ys)[3]
                 fn = _force(P, cur, tn, ynew, bx, bc)
                 _track(best, fn, tn)
                 nstep += 1
@@ -286,15 +287,17 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
                 fac = 10.0 if e == 0.0 else 0.9 * e ** (-1.0 / 8.0)
                 hstep = hh * min(10.0, max(0.2, fac))
                 # this step becomes the previous one: its start, stages and dense output
-                yp0[:] = y
+                for c in range(5):
+                    yp0[c] = y[c]
+                    y[c] = ynew[c]
                 tp0, hp, dense_p = tc, hh, dense
-                y[:] = ynew
                 K, Kp = Kp, K
                 Dw, Dp = Dp, Dw
                 if kinked:
-                    _rates(P, cur, tn, y, K[0], bx, bc)
+                    _rates(P, cur, tn, y, K, 0, bx, bc)
                 else:
-                    K[0, :] = Kp[12, :]
+                    for c in range(5):
+                        K[0, c] = Kp[12, c]
                 tc = tn
                 if fired >= 1:
                     break

@@ -7,7 +7,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
 from numba import njit
 
 from .layout import (
@@ -39,8 +38,17 @@ def _log_rho(h: float, bx: Any, bc: Any) -> tuple[float, float]:
     """(ln rho, d ln rho/dh) from the PPoly (breakpoints bx, coefficients bc), h
     clipped to the table's range (as one_case._Density)."""
     h = min(max(h, bx[0]), bx[-1])
-    i = int(np.searchsorted(bx, h, side="right")) - 1
-    i = min(max(i, 0), bx.size - 2)
+    # np.searchsorted(bx, h, side="right") - 1, by bisection
+    lo, hi = 0, bx.size
+    if math.isnan(h):
+        lo = hi
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if bx[mid] <= h:
+            lo = mid + 1
+        else:
+            hi = mid
+    i = min(max(lo - 1, 0), bx.size - 2)
     d = h - bx[i]
     c0, c1, c2, c3 = bc[0, i], bc[1, i], bc[2, i], bc[3, i]
     return ((c0 * d + c1) * d + c2) * d + c3, (3.0 * c0 * d + 2.0 * c1) * d + c2
@@ -63,7 +71,9 @@ def _area(cur: Any, t: float) -> float:
     peak = cur[5] * cur[2]
     if e <= cur[3]:
         tau = min(max(e / cur[3], 0.0), 1.0)
-        return cur[1] + (peak - cur[1]) * tau ** cur[4]
+        # j = 1 and 2 (the catalogue's) without pow (tau * tau is within an ulp of it)
+        grown = tau if cur[4] == 1.0 else (tau * tau if cur[4] == 2.0 else tau ** cur[4])
+        return cur[1] + (peak - cur[1]) * grown
     after = min(max((e - cur[3]) / cur[6], 0.0), 1.0) if cur[6] > 0.0 else 1.0
     return peak - (peak - cur[2]) * after
 
@@ -105,15 +115,16 @@ def _force(P: Any, cur: Any, t: float, y: Any, bx: Any, bc: Any) -> float:
 
 
 @njit(**_JIT)
-def _rates(P: Any, cur: Any, t: float, y: Any, out: Any, bx: Any, bc: Any) -> None:
-    """models.drag_area_growth.trajectory_rates into out."""
+def _rates(P: Any, cur: Any, t: float, y: Any, K: Any, row: int, bx: Any, bc: Any) -> None:
+    """models.drag_area_growth.trajectory_rates into K[row] (written element by
+    element: a row view would cost reference counting at every evaluation)."""
     v, rho, a = _speed(P, cur, t, y, bx, bc)
     sg, cg = math.sin(y[1]), math.cos(y[1])
-    out[0] = P[M] * P[G] * sg - 0.5 * rho * a * v * v
-    out[1] = P[M] * P[G] * cg / y[0]
-    out[2] = v * cg
-    out[3] = -v * sg
-    out[4] = v
+    K[row, 0] = P[M] * P[G] * sg - 0.5 * rho * a * v * v
+    K[row, 1] = P[M] * P[G] * cg / y[0]
+    K[row, 2] = v * cg
+    K[row, 3] = -v * sg
+    K[row, 4] = v
 
 
 @njit(**_JIT)

@@ -40,13 +40,13 @@ def _step(P: Any, cur: Any, t: float, y: Any, h: float, K: Any, ynew: Any, tmp: 
             for k in range(s):
                 acc += _A[s, k] * K[k, i]
             tmp[i] = y[i] + h * acc
-        _rates(P, cur, t + _C[s] * h, tmp, K[s], bx, bc)
+        _rates(P, cur, t + _C[s] * h, tmp, K, s, bx, bc)
     for i in range(5):
         acc = 0.0
         for k in range(12):
             acc += _B[k] * K[k, i]
         ynew[i] = y[i] + h * acc
-    _rates(P, cur, t + h, ynew, K[12], bx, bc)
+    _rates(P, cur, t + h, ynew, K, 12, bx, bc)
 
 
 @njit(**_JIT)
@@ -84,7 +84,7 @@ def _make_dense(P: Any, cur: Any, t0: float, y0: Any, h: float, y1: Any, K: Any,
             for k in range(st):
                 acc += _AX[r, k] * K[k, i]
             tmp[i] = y0[i] + h * acc
-        _rates(P, cur, t0 + _CX[r] * h, tmp, K[st], bx, bc)
+        _rates(P, cur, t0 + _CX[r] * h, tmp, K, st, bx, bc)
     for i in range(5):
         dy = y1[i] - y0[i]
         D[0, i] = dy
@@ -101,21 +101,6 @@ def _make_dense(P: Any, cur: Any, t0: float, y0: Any, h: float, y1: Any, K: Any,
 
 
 @njit(**_JIT)
-def _state_in(D: Any, t: float) -> Any:
-    """The state at t from a dense step D (_make_dense), in D's row 9 (valid until the
-    next call): scipy's Dop853DenseOutput."""
-    out = D[9]
-    x = (t - D[8, 0]) / D[8, 1]
-    for i in range(5):
-        yi = 0.0
-        for j in range(7):
-            yi += D[6 - j, i]
-            yi *= x if j % 2 == 0 else 1.0 - x
-        out[i] = yi + D[7, i]
-    return out
-
-
-@njit(**_JIT)
 def _component(D: Any, x: float, i: int) -> float:
     """Component i of the dense step D at the step fraction x (as _state_in)."""
     yi = 0.0
@@ -123,6 +108,16 @@ def _component(D: Any, x: float, i: int) -> float:
         yi += D[6 - j, i]
         yi *= x if j % 2 == 0 else 1.0 - x
     return yi + D[7, i]
+
+
+@njit(**_JIT)
+def _state_in(D: Any, t: float, out: Any) -> Any:
+    """The state at t from a dense step D (_make_dense), into out (returned):
+    scipy's Dop853DenseOutput."""
+    x = (t - D[8, 0]) / D[8, 1]
+    for i in range(5):
+        out[i] = _component(D, x, i)
+    return out
 
 
 @njit(**_JIT)
@@ -214,13 +209,13 @@ def _edge_peak(P: Any, cur: Any, D: Any, lo: float, hi: float, f_edge: float,
 
 @njit(**_JIT)
 def _root(P: Any, cur: Any, kind: int, t0: float, y0: Any, t1: float, S: Any, D: Any,
-          bx: Any, bc: Any) -> float:
+          ys: Any, bx: Any, bc: Any) -> float:
     """A zero of an event function inside the dense step D, (t0, y0) -> t1, where it changes
     sign, by the Illinois method (regula falsi with halving); the end of the final
-    bracket on t1's side."""
+    bracket on t1's side (ys: a work vector)."""
     a, b = t0, t1
     fa = _event(P, cur, kind, a, y0, S, bx, bc)
-    fb = _event(P, cur, kind, b, _state_in(D, b), S, bx, bc)
+    fb = _event(P, cur, kind, b, _state_in(D, b, ys), S, bx, bc)
     if (fa > 0.0) == (fb > 0.0):
         return t1
     side = 0
@@ -230,7 +225,7 @@ def _root(P: Any, cur: Any, kind: int, t0: float, y0: Any, t1: float, S: Any, D:
         c = (a * fb - b * fa) / (fb - fa)
         if not a < c < b:
             c = 0.5 * (a + b)
-        fc = _event(P, cur, kind, c, _state_in(D, c), S, bx, bc)
+        fc = _event(P, cur, kind, c, _state_in(D, c, ys), S, bx, bc)
         if fc == 0.0:
             return c
         if (fc > 0.0) == (fa > 0.0):
@@ -273,7 +268,7 @@ def _kink_crossing(D: Any, t0: float, h0: float, t1: float, h1: float,
             c = (a * fb - b * fa) / (fb - fa)
             if not a < c < b:
                 c = 0.5 * (a + b)
-            fc = _state_in(D, c)[3] - kb
+            fc = _component(D, (c - D[8, 0]) / D[8, 1], 3) - kb
             if fc == 0.0:
                 a = b = c
                 break
