@@ -2,7 +2,9 @@
 the same numbers to 1e-6 relative on random cases over the input range (reefed and
 unreefed, every added-mass form, constant density and the standard atmosphere,
 climbing to vertical deployments, grounds), the same status for the extreme ones, and
-the per-case fallback (PARAFILL_NO_NUMBA=1) giving the same keys.
+the per-case fallback (PARAFILL_NO_NUMBA=1) giving the same keys. The batch's rows
+(constant density, straight down, catalogue n and j), whose descent after the opening
+the kernel takes in closed form, are checked on every key, the end of the run too.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from parafill.solve.trajectory.kernel_model import VERTICAL_COS
 from parafill.solve.trajectory.many import (
     FLAG_KEYS,
     RESULT_KEYS,
@@ -26,6 +29,7 @@ from parafill.solve.trajectory.many import (
     drag_area_growth_many,
     numba_enabled,
 )
+from parafill.solve.trajectory.setup import TrajectorySettings
 
 numba = pytest.importorskip("numba")
 
@@ -73,7 +77,8 @@ def random_cases(seed: int, n: int) -> dict[str, np.ndarray]:
     }
 
 
-def assert_same(a: dict[str, np.ndarray], b: dict[str, np.ndarray], rtol: float) -> None:
+def assert_same(a: dict[str, np.ndarray], b: dict[str, np.ndarray], rtol: float,
+                keys: tuple[str, ...] = COMPARED) -> None:
     """Same status (except near the evaluation budget, which the kernel counts in steps
     and the one-case solver in right-side evaluations) and the same numbers."""
     near_budget = (a["status"] == STATUS_BUDGET) | (b["status"] == STATUS_BUDGET)
@@ -81,7 +86,7 @@ def assert_same(a: dict[str, np.ndarray], b: dict[str, np.ndarray], rtol: float)
     ok = (a["status"] == STATUS_OK) & (b["status"] == STATUS_OK)
     for key in FLAG_KEYS:
         np.testing.assert_array_equal(a[key][ok], b[key][ok], err_msg=key)
-    for key in COMPARED:
+    for key in keys:
         x, y = a[key][ok], b[key][ok]
         np.testing.assert_array_equal(np.isnan(x), np.isnan(y), err_msg=key)
         both = ~np.isnan(x)
@@ -191,3 +196,69 @@ def test_no_numba_switch_selects_the_per_case_path() -> None:
                                   "fill_constant": 8.0, "velocity": 80.0,
                                   "density_ratio": 0.8}, backend="numba")
     assert float(out[2]) == pytest.approx(float(fast["peak_force_N"][0]), rel=1e-6)
+
+
+def batch_like_cases(seed: int, n: int) -> dict[str, np.ndarray]:
+    """Rows as the batch runs them from a catalogue: constant density, the default
+    flight-path angle (90 deg, straight down), no reefing, n 8-14 and j 1 or 2 (the
+    catalogue's), D0 0.5-40 m, mass 0.5-5000 kg, v_L 5-150 m/s (benchmarks/
+    bench_cli_batch.py's draw); a third with C_k 1-1.8 and a ramp-down, every
+    added-mass form."""
+    rng = np.random.default_rng(seed)
+
+    def logu(lo: float, hi: float) -> np.ndarray:
+        return np.exp(rng.uniform(math.log(lo), math.log(hi), n))
+
+    d0 = logu(0.5, 40.0)
+    ck = np.where(rng.random(n) < 0.35, rng.uniform(1.0, 1.8, n), 1.0)
+    return {
+        "mass": logu(0.5, 5000.0), "nominal_diameter": d0,
+        "drag_area": rng.uniform(0.4, 0.9, n) * math.pi * d0**2 / 4.0,
+        "fill_constant": rng.choice(np.array([8.0, 10.0, 11.7, 14.0]), n),
+        "velocity": rng.uniform(5.0, 150.0, n), "density_ratio": rng.uniform(0.2, 1.0, n),
+        "growth_exponent": rng.choice(np.array([1.0, 2.0]), n), "overinflation": ck,
+        "overinflation_relaxation": np.where(ck > 1.0, rng.uniform(0.2, 2.0, n), np.nan),
+        "added_mass": rng.choice(np.array(["linear", "full", "none"]), n),
+    }
+
+
+EVERY_KEY = (*COMPARED, "end_time_s", "end_altitude_m", "end_velocity_m_s")
+
+
+@pytest.mark.parametrize("seed", [11, 12])
+def test_batch_rows_match_the_one_case_solver_on_every_key(seed: int) -> None:
+    """The closed-form descent (kernel_model._descent_closed) and the opening before
+    it: every key to 1e-6, the stop time, altitude and speed too; the draw has payloads
+    the canopy brakes (v above v_t at full inflation) and ones it cannot (below)."""
+    cases = batch_like_cases(seed, 30)
+    fast = drag_area_growth_many(cases, backend="numba")
+    slow = drag_area_growth_many(cases, backend="per-case")
+    assert np.all(fast["status"] == STATUS_OK) and np.all(fast["steady"])
+    braked = fast["velocity_at_full_inflation_m_s"] > fast["steady_descent_rate_m_s"]
+    assert 0 < braked.sum() < braked.size
+    assert np.any(~np.isnan(fast["max_force_after_opening_N"]))
+    assert_same(fast, slow, rtol=1e-6, keys=EVERY_KEY)
+
+
+def test_descent_cut_at_max_descent_time_matches_on_every_key() -> None:
+    """A descent limit shorter than the approach to steady descent: the run ends at
+    the limit, unsteady, with the same end state and band times on both paths."""
+    cases = batch_like_cases(13, 16)
+    st = TrajectorySettings(max_descent_time_s=6.0)
+    fast = drag_area_growth_many(cases, settings=st, backend="numba")
+    slow = drag_area_growth_many(cases, settings=st, backend="per-case")
+    assert 0 < np.sum(~fast["steady"]) < fast["steady"].size
+    assert_same(fast, slow, rtol=1e-6, keys=EVERY_KEY)
+
+
+def test_closed_form_descent_matches_the_kernels_own_steps() -> None:
+    """Straight down (90 deg) the descent is in closed form; 1e-8 deg off vertical
+    (|cos gamma| 1.7e-10 > VERTICAL_COS) the kernel integrates it in steps, and gamma
+    moves by less than 1e-9 rad: the two runs agree on every key."""
+    cases = batch_like_cases(14, 200)
+    off = math.cos(math.radians(90.0 - 1e-8))
+    assert off > VERTICAL_COS > abs(math.cos(math.radians(90.0)))
+    closed = drag_area_growth_many(cases, backend="numba")
+    stepped = drag_area_growth_many({**cases, "flight_path_angle": 90.0 - 1e-8},
+                                    backend="numba")
+    assert_same(closed, stepped, rtol=1e-7, keys=EVERY_KEY)

@@ -43,6 +43,7 @@ from .kernel_steps import (
     _JIT,
     _edge_peak,
     _err,
+    _initial_step,
     _kink_crossing,
     _kink_crossing_possible,
     _make_dense,
@@ -189,7 +190,8 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
             f_pp, f_p = -math.inf, f_a
             tp0 = hp = t_a
             dense_p = False
-            hstep = max(min(0.01 * (t_b - t_a), 1e-3), 1e-12 * max(t_b, 1.0))
+            hstep = _initial_step(P, cur, t_a, y, t_b, K, atol, S[S_RTOL], tmp, bx, bc)
+            rejected = False
             tc = t_a
             while tc < t_b:
                 if steps_left <= 0:
@@ -202,6 +204,7 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
                 if not e <= 1.0:
                     fac = 0.9 * e ** (-1.0 / 8.0) if math.isfinite(e) else 0.2
                     hstep = hh * min(1.0, max(0.2, fac))
+                    rejected = True
                     if not hstep >= 1e-15 * max(abs(tc), 1.0):
                         out[O_STATUS] = FAILED
                         return
@@ -284,8 +287,10 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
                     else:
                         _edge_peak(P, cur, Dw, tc, tn, fn, False, best, bx, bc)
                 f_pp, f_p = f_p, fn
+                # scipy's controller: no growth right after a rejected step
                 fac = 10.0 if e == 0.0 else 0.9 * e ** (-1.0 / 8.0)
-                hstep = hh * min(10.0, max(0.2, fac))
+                hstep = hh * min(1.0 if rejected else 10.0, max(0.2, fac))
+                rejected = False
                 # this step becomes the previous one: its start, stages and dense output
                 for c in range(5):
                     yp0[c] = y[c]

@@ -50,6 +50,36 @@ def _step(P: Any, cur: Any, t: float, y: Any, h: float, K: Any, ynew: Any, tmp: 
 
 
 @njit(**_JIT)
+def _initial_step(P: Any, cur: Any, t0: float, y0: Any, t1: float, K: Any, atol: Any,
+                  rtol: float, tmp: Any, bx: Any, bc: Any) -> float:
+    """The first step of a piece from (t0, y0), K[0] = rates there, as scipy's
+    solve_ivp chooses it (scipy.integrate._ivp.common.select_initial_step, after
+    Hairer, Norsett & Wanner, Solving ODEs I, Sec. II.4, order 7): one more
+    right-hand side, at t0 + h0, into K[1]."""
+    d0 = d1 = 0.0
+    for i in range(5):
+        sc = atol[i] + abs(y0[i]) * rtol
+        d0 += (y0[i] / sc) ** 2
+        d1 += (K[0, i] / sc) ** 2
+    d0, d1 = math.sqrt(d0 / 5.0), math.sqrt(d1 / 5.0)
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    h0 = min(h0, t1 - t0)
+    for i in range(5):
+        tmp[i] = y0[i] + h0 * K[0, i]
+    _rates(P, cur, t0 + h0, tmp, K, 1, bx, bc)
+    d2 = 0.0
+    for i in range(5):
+        sc = atol[i] + abs(y0[i]) * rtol
+        d2 += ((K[1, i] - K[0, i]) / sc) ** 2
+    d2 = math.sqrt(d2 / 5.0) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1, t1 - t0)
+
+
+@njit(**_JIT)
 def _err(K: Any, h: float, y: Any, ynew: Any, atol: Any, rtol: float) -> float:
     """scipy DOP853's error norm."""
     e5n = 0.0
