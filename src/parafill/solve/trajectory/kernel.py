@@ -41,6 +41,7 @@ from .kernel_model import (
 )
 from .kernel_steps import (
     _JIT,
+    _borrowed,
     _edge_peak,
     _err,
     _initial_step,
@@ -48,6 +49,7 @@ from .kernel_steps import (
     _kink_crossing_possible,
     _make_dense,
     _root,
+    _slab,
     _state_in,
     _step,
     _track,
@@ -101,27 +103,29 @@ from .layout import (
 
 
 @njit(**_JIT)
-def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
-               stage_tf: Any) -> None:
+def solve_case(P0: Any, ST0: Any, S0: Any, bx0: Any, bc0: Any, kinks0: Any, out0: Any,
+               stage_tf0: Any, work: Any) -> None:
     """One case: P parameters, ST stages (area, fill constant, diameter, disreef), S
     settings; writes out[NOUT] and stage_tf[stages] (one_case._integrate, then
-    summary.build_result, for the scalars)."""
+    summary.build_result, for the scalars); work: a zeroed vector of WORK floats, the
+    case's state and scratch (every array is used through an owner-less view,
+    kernel_steps._borrowed)."""
+    P, ST, S = _borrowed(P0), _borrowed(ST0), _borrowed(S0)
+    bx, bc, kinks = _borrowed(bx0), _borrowed(bc0), _borrowed(kinks0)
+    out, stage_tf = _borrowed(out0), _borrowed(stage_tf0)
     nst = int(P[NST])
-    y = np.array([P[M] * P[VL], P[GAM0], 0.0, 0.0 if math.isnan(P[ALT]) else P[ALT], 0.0])
+    y = _slab(work, 0, (5,))
+    y[0], y[1], y[2], y[4] = P[M] * P[VL], P[GAM0], 0.0, 0.0
+    y[3] = 0.0 if math.isnan(P[ALT]) else P[ALT]
     h0, p0 = y[3], y[0]
     constant = math.isnan(P[ALT])
-    cur = np.zeros(7)
-    ynew = np.empty(5)
-    K = np.empty((16, 5))
-    Kp = np.empty((16, 5))
-    Dw = np.zeros((10, 5))
-    Dp = np.zeros((10, 5))
-    yp0 = np.empty(5)
-    ys = np.empty(5)
-    tmp = np.empty(5)
-    atol = np.empty(5)
-    peak = np.array([-1.0, 0.0])
-    after = np.array([-1.0, 0.0])
+    ynew, yp0, ys = _slab(work, 5, (5,)), _slab(work, 10, (5,)), _slab(work, 15, (5,))
+    tmp, atol = _slab(work, 20, (5,)), _slab(work, 25, (5,))
+    peak, after = _slab(work, 30, (2,)), _slab(work, 32, (2,))
+    peak[0] = after[0] = -1.0
+    cur = _slab(work, 34, (7,))
+    K, Kp = _slab(work, 41, (16, 5)), _slab(work, 121, (16, 5))
+    Dw, Dp = _slab(work, 201, (10, 5)), _slab(work, 251, (10, 5))
     steps_left = int(S[S_MAXSTEPS])
     t, area = 0.0, S[S_AREA0]
     full_t = open_t = band_t = band_h = v_full = s_full = math.nan
@@ -349,12 +353,19 @@ def solve_case(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any, out: Any,
     out[O_LOSS] = h0 - band_h if not math.isnan(band_t) else math.nan
 
 
+#: Floats of a case's work vector (solve_case): state, scratch, stage matrices.
+WORK = 301
+
+
 @njit(parallel=True, **_JIT)
 def solve_all(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any) -> tuple[Any, Any]:
-    """Every case (rows of P and ST), in parallel: (out (n, NOUT), stage fill times)."""
+    """Every case (rows of P and ST), in parallel: (out (n, NOUT), stage fill times).
+    Every argument is a C-contiguous float64 array (solve_case works on views of their
+    memory)."""
     n = P.shape[0]
     out = np.full((n, NOUT), np.nan)
     stage_tf = np.full((n, ST.shape[1]), np.nan)
     for c in prange(n):
-        solve_case(P[c], ST[c], S, bx, bc, kinks, out[c], stage_tf[c])
+        work = np.zeros(WORK)
+        solve_case(P[c], ST[c], S, bx, bc, kinks, out[c], stage_tf[c], work)
     return out, stage_tf
