@@ -262,3 +262,31 @@ def test_closed_form_descent_matches_the_kernels_own_steps() -> None:
     stepped = drag_area_growth_many({**cases, "flight_path_angle": 90.0 - 1e-8},
                                     backend="numba")
     assert_same(closed, stepped, rtol=1e-7, keys=EVERY_KEY)
+
+
+OPENING_KEYS = ("fill_time_s", "fill_distance_m", "velocity_at_full_inflation_m_s",
+                "peak_force_N", "peak_force_time_s", "opening_shock_factor",
+                "opening_end_time_s")
+
+
+def test_straight_down_in_the_standard_atmosphere_matches() -> None:
+    """Straight down the kernel integrates p, h and s only (gamma stays put,
+    kernel_steps._ORDER), in the standard atmosphere too, with its density kinks and
+    grounds: every key as its own five-component steps 1e-8 deg off vertical, and the
+    opening as the one-case solver. (The descent is not compared with the one-case
+    solver here: in thin air the steady gap can dip below zero for a few seconds and
+    rise again, and solve_ivp, which looks for sign changes between its step ends,
+    misses a dip its steps straddle; the kernel tests the gap at every step end.)"""
+    cases = batch_like_cases(15, 16)
+    rng = np.random.default_rng(15)
+    altitude = rng.uniform(-2000.0, 30000.0, 16)
+    cases.update(altitude=altitude, density_ratio=np.full(16, np.nan),
+                 ground_altitude=np.where(rng.random(16) < 0.4, altitude - 300.0, np.nan))
+    fast = drag_area_growth_many(cases, backend="numba")
+    slow = drag_area_growth_many(cases, backend="per-case")
+    assert np.mean(fast["status"] == STATUS_OK) > 0.8
+    assert np.any(fast["stopped_at_ground"])
+    assert_same(fast, slow, rtol=1e-6, keys=OPENING_KEYS)
+    stepped = drag_area_growth_many({**cases, "flight_path_angle": 90.0 - 1e-8},
+                                    backend="numba")
+    assert_same(fast, stepped, rtol=1e-7, keys=EVERY_KEY)

@@ -38,10 +38,12 @@ from .kernel_model import (
     _rho,
     _speed,
     _straight_down,
+    _vertical,
 )
 from .kernel_steps import (
     _JIT,
     _borrowed,
+    _components,
     _edge_peak,
     _err,
     _initial_step,
@@ -123,9 +125,14 @@ def solve_case(P0: Any, ST0: Any, S0: Any, bx0: Any, bc0: Any, kinks0: Any, out0
     tmp, atol = _slab(work, 20, (5,)), _slab(work, 25, (5,))
     peak, after = _slab(work, 30, (2,)), _slab(work, 32, (2,))
     peak[0] = after[0] = -1.0
-    cur = _slab(work, 34, (7,))
-    K, Kp = _slab(work, 41, (16, 5)), _slab(work, 121, (16, 5))
-    Dw, Dp = _slab(work, 201, (10, 5)), _slab(work, 251, (10, 5))
+    cur = _slab(work, 34, (9,))
+    K, Kp = _slab(work, 43, (16, 5)), _slab(work, 123, (16, 5))
+    Dw, Dp = _slab(work, 203, (10, 5)), _slab(work, 253, (10, 5))
+    # straight down, gamma stays put: (sin, cos) gamma fixed, 3 components integrated
+    cur[7] = cur[8] = math.nan
+    if _vertical(P[GAM0]):
+        cur[7], cur[8] = math.sin(P[GAM0]), math.cos(P[GAM0])
+    nc = _components(cur)
     steps_left = int(S[S_MAXSTEPS])
     t, area = 0.0, S[S_AREA0]
     full_t = open_t = band_t = band_h = v_full = s_full = math.nan
@@ -204,7 +211,7 @@ def solve_case(P0: Any, ST0: Any, S0: Any, bx0: Any, bc0: Any, kinks0: Any, out0
                 steps_left -= 1
                 hh = min(hstep, t_b - tc)
                 _step(P, cur, tc, y, hh, K, ynew, tmp, bx, bc)
-                e = _err(K, hh, y, ynew, atol, S[S_RTOL])
+                e = _err(K, hh, y, ynew, atol, S[S_RTOL], nc)
                 if not e <= 1.0:
                     fac = 0.9 * e ** (-1.0 / 8.0) if math.isfinite(e) else 0.2
                     hstep = hh * min(1.0, max(0.2, fac))
@@ -354,7 +361,7 @@ def solve_case(P0: Any, ST0: Any, S0: Any, bx0: Any, bc0: Any, kinks0: Any, out0
 
 
 #: Floats of a case's work vector (solve_case): state, scratch, stage matrices.
-WORK = 301
+WORK = 303
 
 
 @njit(parallel=True, **_JIT)

@@ -117,11 +117,16 @@ def _force(P: Any, cur: Any, t: float, y: Any, bx: Any, bc: Any) -> float:
 @njit(**_JIT)
 def _rates(P: Any, cur: Any, t: float, y: Any, K: Any, row: int, bx: Any, bc: Any) -> None:
     """models.drag_area_growth.trajectory_rates into K[row] (written element by
-    element: a row view would cost reference counting at every evaluation)."""
+    element: a row view would cost reference counting at every evaluation); with
+    cur[7] not NaN the case is straight down and (sin, cos) gamma are cur[7], cur[8]."""
     v, rho, a = _speed(P, cur, t, y, bx, bc)
-    sg, cg = math.sin(y[1]), math.cos(y[1])
+    if math.isnan(cur[7]):
+        sg, cg = math.sin(y[1]), math.cos(y[1])
+        K[row, 1] = P[M] * P[G] * cg / y[0]
+    else:  # straight down: gamma fixed, (sin, cos) in cur[7:9]
+        sg, cg = cur[7], cur[8]
+        K[row, 1] = 0.0
     K[row, 0] = P[M] * P[G] * sg - 0.5 * rho * a * v * v
-    K[row, 1] = P[M] * P[G] * cg / y[0]
     K[row, 2] = v * cg
     K[row, 3] = -v * sg
     K[row, 4] = v
@@ -182,13 +187,18 @@ VERTICAL_COS: float = 1e-12
 
 
 @njit(**_JIT)
+def _vertical(gamma: float) -> bool:
+    """Straight down: |cos gamma| <= VERTICAL_COS and sin gamma > 0 (gamma stays put)."""
+    return abs(math.cos(gamma)) <= VERTICAL_COS and math.sin(gamma) > 0.0
+
+
+@njit(**_JIT)
 def _straight_down(P: Any, gamma: float, S: Any) -> bool:
     """True when the descent after the opening has the closed form of
-    :func:`_descent_closed`: constant density, gravity, straight down (|cos gamma| <=
-    VERTICAL_COS), and a steady tolerance above |cos gamma| (else it never stops)."""
-    cg = abs(math.cos(gamma))
-    return (math.isnan(P[ALT]) and P[G] > 0.0 and math.sin(gamma) > 0.0
-            and cg <= VERTICAL_COS and S[S_STEADY] > cg)
+    :func:`_descent_closed`: constant density, gravity, straight down (_vertical), and
+    a steady tolerance above |cos gamma| (else it never stops)."""
+    return (math.isnan(P[ALT]) and P[G] > 0.0 and _vertical(gamma)
+            and S[S_STEADY] > abs(math.cos(gamma)))
 
 
 @njit(**_JIT)

@@ -63,22 +63,39 @@ def _slab(work: Any, offset: int, shape: Any) -> Any:
                   np.float64)
 
 
+#: The state's components in the order they are integrated: a straight-down case
+#: (cur[7] not NaN, kernel_model._rates) integrates only the first three, p, h and s:
+#: gamma stays put, and x (never an output) moves by v cos(gamma) with |cos gamma| <=
+#: VERTICAL_COS; their terms in the error norm are below 1e-8 of it.
+_ORDER = np.array([0, 3, 4, 1, 2])
+
+
+@njit(**_JIT)
+def _components(cur: Any) -> int:
+    """How many of _ORDER's components the case integrates: 5, or 3 straight down."""
+    return 5 if math.isnan(cur[7]) else 3
+
+
 @njit(**_JIT)
 def _step(P: Any, cur: Any, t: float, y: Any, h: float, K: Any, ynew: Any, tmp: Any,
           bx: Any, bc: Any) -> None:
     """One DOP853 step from (t, y), K[0] = rates at (t, y): ynew, K[1:13] (tmp: a
     work vector)."""
+    nc = _components(cur)
     for s in range(1, 12):
-        for i in range(5):
+        for c in range(nc):
+            i = _ORDER[c]
             acc = 0.0
             for k in range(s):
                 acc += _A[s, k] * K[k, i]
             tmp[i] = y[i] + h * acc
         _rates(P, cur, t + _C[s] * h, tmp, K, s, bx, bc)
-    for i in range(5):
+    for c in range(5):
+        i = _ORDER[c]
         acc = 0.0
-        for k in range(12):
-            acc += _B[k] * K[k, i]
+        if c < nc:
+            for k in range(12):
+                acc += _B[k] * K[k, i]
         ynew[i] = y[i] + h * acc
     _rates(P, cur, t + h, ynew, K, 12, bx, bc)
 
@@ -114,11 +131,12 @@ def _initial_step(P: Any, cur: Any, t0: float, y0: Any, t1: float, K: Any, atol:
 
 
 @njit(**_JIT)
-def _err(K: Any, h: float, y: Any, ynew: Any, atol: Any, rtol: float) -> float:
-    """scipy DOP853's error norm."""
+def _err(K: Any, h: float, y: Any, ynew: Any, atol: Any, rtol: float, nc: int) -> float:
+    """scipy DOP853's error norm, over the nc integrated components (_ORDER)."""
     e5n = 0.0
     e3n = 0.0
-    for i in range(5):
+    for c in range(nc):
+        i = _ORDER[c]
         a5 = 0.0
         a3 = 0.0
         for k in range(13):
@@ -141,15 +159,18 @@ def _make_dense(P: Any, cur: Any, t0: float, y0: Any, h: float, y1: Any, K: Any,
     """The dense output of the accepted step (t0, y0) -> (t0 + h, y1), as scipy's
     DOP853 builds it: K (16, 5) holds the step's 13 stage rates and gets the 3 extra
     ones; D (10, 5) gets the interpolant (rows 0-6), y0 (row 7), (t0, h) (row 8)."""
+    nc = _components(cur)
     for r in range(3):
         st = 13 + r
-        for i in range(5):
+        for c in range(nc):
+            i = _ORDER[c]
             acc = 0.0
             for k in range(st):
                 acc += _AX[r, k] * K[k, i]
             tmp[i] = y0[i] + h * acc
         _rates(P, cur, t0 + _CX[r] * h, tmp, K, st, bx, bc)
-    for i in range(5):
+    for c in range(nc):
+        i = _ORDER[c]
         dy = y1[i] - y0[i]
         D[0, i] = dy
         D[1, i] = h * K[0, i] - dy
@@ -159,6 +180,11 @@ def _make_dense(P: Any, cur: Any, t0: float, y0: Any, h: float, y1: Any, K: Any,
             for k in range(16):
                 acc += _DD[r, k] * K[k, i]
             D[3 + r, i] = h * acc
+    for c in range(5):
+        i = _ORDER[c]
+        if c >= nc:
+            for r in range(7):
+                D[r, i] = 0.0
         D[7, i] = y0[i]
     D[8, 0] = t0
     D[8, 1] = h
