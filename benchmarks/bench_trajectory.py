@@ -101,7 +101,10 @@ def main() -> None:
     else:
         cases = random_cases(args.seed, args.cases)
         chunk = args.cases
-    print(f"draw {args.draw}: {args.cases} cases, seed {args.seed}, chunks of {chunk}, "
+    n = len(cases["mass"])
+    rows = (f"{args.cases} batch rows, of which {n} have the catalogue constants the "
+            "method needs, " if args.draw == "batch" else f"{n} cases, ")
+    print(f"draw {args.draw}: {rows}seed {args.seed}, chunks of {chunk}, "
           f"{numba.get_num_threads()} numba threads")
     t0 = time.perf_counter()
     drag_area_growth_many({k: v[:8] for k, v in cases.items()}, backend="numba")
@@ -114,9 +117,12 @@ def main() -> None:
         cpus.append(time.process_time() - c0)
     med, cpu = statistics.median(walls), statistics.median(cpus)
     ok = float(np.mean(fast["status"] == 0))
-    print(f"kernel: {args.cases} cases, median {med:.3f} s over {args.repeats} -> "
-          f"{args.cases / med:,.0f} cases/s ({1e6 * med / args.cases:.1f} us/case wall, "
-          f"{1e6 * cpu / args.cases:.1f} us/case CPU; {100 * ok:.1f} % status ok)")
+    print(f"kernel: {n} cases, median {med:.3f} s over {args.repeats} -> "
+          f"{n / med:,.0f} cases/s ({1e6 * med / n:.1f} us/case wall, "
+          f"{1e6 * cpu / n:.1f} us/case CPU; {100 * ok:.1f} % status ok)")
+    if args.draw == "batch":
+        print(f"  per batch row: {1e6 * med / args.cases:.1f} us wall, "
+              f"{1e6 * cpu / args.cases:.1f} us CPU ({args.cases / med:,.0f} rows/s)")
 
     sub = {k: v[:args.check] for k, v in cases.items()}
     t0 = time.perf_counter()
@@ -125,7 +131,7 @@ def main() -> None:
     rate_slow = args.check / t_slow
     print(f"per-case solve_trajectory loop: {args.check} cases in {t_slow:.2f} s -> "
           f"{rate_slow:,.1f} cases/s; kernel/per-case speed ratio "
-          f"{args.cases / med / rate_slow:,.0f}")
+          f"{n / med / rate_slow:,.0f}")
     both = (slow["status"] == 0) & (fast["status"][:args.check] == 0)
     worst = 0.0
     for key in KEYS:
