@@ -1,12 +1,11 @@
 """Compiled (numba) backend of :mod:`parafill.solve.mass_balance.batch`.
 
-The same algorithm as the numpy backend, one case per loop iteration, the loop
-over cases parallel (numba.prange); compiled on first use and cached on disk
-(``cache=True``). The right side is the numpy backend's ``rates`` restated for
-scalars, because models.geometry.net_inflow_factor calls np.asarray and
-models.added_mass.added_mass_full branches, neither of which numba compiles as
-scalars. Each line cites the model function it mirrors, and
-tests/test_fast_mass_balance.py checks that they agree with those functions.
+The same search as the numpy backend, one case per loop iteration, the loop over
+cases parallel (numba.prange); compiled on first use and cached on disk
+(``cache=True``). The right side and the DOP853 step are in numba_steps. One
+difference from the numpy backend, for speed: a trial at the tight tolerance
+integrates (p, V, s) only, without the two sensitivity states, and takes Newton's
+slope d ln V / d ln t_f from the last trial that had them (docs/performance.md).
 """
 
 from __future__ import annotations
@@ -18,54 +17,40 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from ...models.added_mass import LINEAR_COEFFICIENT
 from . import batch as fmb
 from . import batch_ode as ode
+from .numba_steps import (
+    _JIT,
+    C2,
+    CDS,
+    CV,
+    D0,
+    KD,
+    M,
+    MG,
+    N_INPUTS,
+    RHO,
+    TF,
+    VL,
+    VMAX,
+    G,
+    added_mass,
+    case_vector,
+    error_norm,
+    force_and_slope,
+    inflow_factor,
+    rates3_at,
+    rates5_at,
+    step3,
+    step5,
+)
 
-_A, _B, _C, _E3, _E5 = (np.ascontiguousarray(a, dtype=np.float64) for a in ode._tableau())
 _KINK_U = math.sqrt(ode.FULL_KINK_T)
-_CI = 2.0 / (3.0 * math.pi**2)  # Eq 17 coefficient, as models.added_mass.added_mass_full
-_CA = 1.0 / (4.0 * math.pi**2)  # Eq 18 coefficient, as models.added_mass.added_mass_full
-_INV_PI = 1.0 / math.pi
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR, _ERR_EXP = (ode._SAFETY, ode._MIN_FACTOR, ode._MAX_FACTOR,
                                                ode._ERR_EXP)
-#: Compile options: cached; float division without Python's zero check; fast-math
-#: FMA contraction, approximate functions and reciprocals, but not 'nnan'/'ninf' (the
-#: search uses inf and isfinite) and not 'reassoc': with reassociation the freshly
-#: compiled kernel and the one loaded from the disk cache round differently (~1e-15 on
-#: t_f, ~1e-8 on the peak time, measured), so a run's numbers would depend on whether
-#: the cache was warm, and a cluster's workers would disagree with the client.
-_JIT: dict[str, Any] = {"cache": True, "error_model": "numpy",
-                        "fastmath": {"contract", "nsz", "arcp", "afn"}}
 #: Internal status: a trial integration ran out of steps (reported as 2, no scan tried).
 _FAILED_INTEGRATION = fmb.FAILED_INTEGRATION
-# parameter vector layout per case
-D0, LS, CDS, C, M, RHO, VL, VMAX, G, TF = range(10)
-
-
-
-@njit(**_JIT)
-def added_mass(form: int, rho: float, d0: float, T: float) -> tuple[float, float]:
-    """(m_i + m_a, d/dT) [kg]: models.added_mass.added_mass_linear (form 0),
-    added_mass_full (1, paper Eqs 17-18, 3 pi^2, Eq 17 clipped at 0), added_mass_none (2)."""
-    k = rho * d0**3
-    if form == 0:
-        return LINEAR_COEFFICIENT * k * T, LINEAR_COEFFICIENT * k
-    if form == 2:
-        return 0.0, 0.0
-    mi = _CI * (1.058 - (T - 1.31) ** 2 / 1.62)
-    dmi = _CI * (-2.0 * (T - 1.31) / 1.62)
-    if mi < 0.0:
-        mi, dmi = 0.0, 0.0
-    tt = max(T, 0.0)
-    return k * (mi + _CA * tt**2.5), k * (dmi + 2.5 * _CA * tt**1.5)
-
-
-@njit(**_JIT)
-def inflow_factor(P: Any, u: float) -> float:
-    """G at T = u^2: models.geometry.net_inflow_factor (bracket of paper Eq 13)."""
-    two_ls = 2.0 * P[LS]
-    return (two_ls / (two_ls + P[D0] - P[D0] * u)) ** 2 - 2.0 * P[C]
+__all__ = ["C2", "CDS", "CV", "KD", "case_vector", "solve_all", "solve_numba", "threads"]
 
 
 @njit(**_JIT)
@@ -82,211 +67,22 @@ def fill_time_estimates(P: Any, nodes: Any, weights: Any,
         part = 0.5 * weights[j] * (1.0 - T) * inflow_factor(P, u) * 2.0 * u
         integral += part * T
         j_term += part * u
-    scale = P[D0] * P[D0] * _INV_PI
-    t_inf = P[VMAX] / (scale * P[VL] * integral) if integral > 0.0 else 10.0 * P[D0] / P[VL]
+    t_inf = P[VMAX] / (P[CV] * P[VL] * integral) if integral > 0.0 else 10.0 * P[D0] / P[VL]
     v_term = math.sqrt(2.0 * P[M] * max(P[G], 0.0) / (P[RHO] * P[CDS]))
-    flux = scale * v_term * j_term if P[G] > 0.0 else 0.0
+    flux = P[CV] * v_term * j_term if P[G] > 0.0 else 0.0
     t_term = P[VMAX] / flux if flux > 0.0 else 0.0
     t0 = t_term if (P[VL] < v_term and t_term > 0.0) else max(t_inf, t_term)
     return t_inf, min(t0, t_max), flux
 
 
 @njit(**_JIT)
-def rates(form: int, P: Any, u: float, p: float, V: float, s: float, q: float,
-          W: float) -> tuple[float, float, float, float, float]:
-    """d/du of (p, V, s, q, W): batch_ode.rates for one case."""
-    T = u * u
-    tf = P[TF]
-    mass = P[M] + added_mass(form, P[RHO], P[D0], T)[0]
-    inv = 1.0 / mass
-    v = p * inv
-    drag = 0.5 * P[RHO] * P[CDS] * T * v * v  # models.mass_balance.drag_force
-    net = P[M] * P[G] - drag  # models.mass_balance.momentum_rate / t_f
-    cv = P[D0] * P[D0] * _INV_PI * (1.0 - T) * T * inflow_factor(P, u)  # volume_rate/(t_f v)
-    two_u = 2.0 * u
-    return (two_u * tf * net, two_u * tf * cv * v, two_u * tf * v,
-            two_u * (net - tf * P[RHO] * P[CDS] * T * v * q * inv),
-            two_u * cv * (v + tf * q * inv))
-
-
-@njit(**_JIT)
-def rates_at(form: int, P: Any, u: float, y: Any) -> tuple[float, float, float, float, float]:
-    """rates at the state tuple y."""
-    return rates(form, P, u, y[0], y[1], y[2], y[3], y[4])
-
-
-@njit(**_JIT)
-def force_and_slope(form: int, P: Any, u: float, p: float) -> tuple[float, float]:
-    """F [N] and dF/du [N] at momentum p: batch_ode.force_and_slope for one case."""
-    T = u * u
-    m_add, dm_add = added_mass(form, P[RHO], P[D0], T)
-    mass = P[M] + m_add
-    v = p / mass
-    half = 0.5 * P[RHO] * P[CDS]
-    force = half * T * v * v
-    dv = (P[TF] * (P[M] * P[G] - force) - v * dm_add) / mass
-    return force, half * (v * v + 2.0 * T * v * dv) * 2.0 * u
-
-
-@njit(**_JIT)
-def step(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, Any]:
-    """One DOP853 step of length h from (u, y), k0 = rates at (u, y): (y(u + h), the
-    13 stage rates). Written out over the nonzero entries of scipy's tableau."""
-    k1 = rates(form, P, u + _C[1] * h,
-                 y[0] + h * (_A[1, 0] * k0[0]),
-                 y[1] + h * (_A[1, 0] * k0[1]),
-                 y[2] + h * (_A[1, 0] * k0[2]),
-                 y[3] + h * (_A[1, 0] * k0[3]),
-                 y[4] + h * (_A[1, 0] * k0[4]))
-    k2 = rates(form, P, u + _C[2] * h,
-                 y[0] + h * (_A[2, 0] * k0[0] + _A[2, 1] * k1[0]),
-                 y[1] + h * (_A[2, 0] * k0[1] + _A[2, 1] * k1[1]),
-                 y[2] + h * (_A[2, 0] * k0[2] + _A[2, 1] * k1[2]),
-                 y[3] + h * (_A[2, 0] * k0[3] + _A[2, 1] * k1[3]),
-                 y[4] + h * (_A[2, 0] * k0[4] + _A[2, 1] * k1[4]))
-    k3 = rates(form, P, u + _C[3] * h,
-                 y[0] + h * (_A[3, 0] * k0[0] + _A[3, 2] * k2[0]),
-                 y[1] + h * (_A[3, 0] * k0[1] + _A[3, 2] * k2[1]),
-                 y[2] + h * (_A[3, 0] * k0[2] + _A[3, 2] * k2[2]),
-                 y[3] + h * (_A[3, 0] * k0[3] + _A[3, 2] * k2[3]),
-                 y[4] + h * (_A[3, 0] * k0[4] + _A[3, 2] * k2[4]))
-    k4 = rates(form, P, u + _C[4] * h,
-                 y[0] + h * (_A[4, 0] * k0[0] + _A[4, 2] * k2[0] + _A[4, 3] * k3[0]),
-                 y[1] + h * (_A[4, 0] * k0[1] + _A[4, 2] * k2[1] + _A[4, 3] * k3[1]),
-                 y[2] + h * (_A[4, 0] * k0[2] + _A[4, 2] * k2[2] + _A[4, 3] * k3[2]),
-                 y[3] + h * (_A[4, 0] * k0[3] + _A[4, 2] * k2[3] + _A[4, 3] * k3[3]),
-                 y[4] + h * (_A[4, 0] * k0[4] + _A[4, 2] * k2[4] + _A[4, 3] * k3[4]))
-    k5 = rates(form, P, u + _C[5] * h,
-                 y[0] + h * (_A[5, 0] * k0[0] + _A[5, 3] * k3[0] + _A[5, 4] * k4[0]),
-                 y[1] + h * (_A[5, 0] * k0[1] + _A[5, 3] * k3[1] + _A[5, 4] * k4[1]),
-                 y[2] + h * (_A[5, 0] * k0[2] + _A[5, 3] * k3[2] + _A[5, 4] * k4[2]),
-                 y[3] + h * (_A[5, 0] * k0[3] + _A[5, 3] * k3[3] + _A[5, 4] * k4[3]),
-                 y[4] + h * (_A[5, 0] * k0[4] + _A[5, 3] * k3[4] + _A[5, 4] * k4[4]))
-    k6 = rates(form, P, u + _C[6] * h,
-                 y[0] + h * (_A[6, 0] * k0[0] + _A[6, 3] * k3[0] + _A[6, 4] * k4[0] +
-                              _A[6, 5] * k5[0]),
-                 y[1] + h * (_A[6, 0] * k0[1] + _A[6, 3] * k3[1] + _A[6, 4] * k4[1] +
-                              _A[6, 5] * k5[1]),
-                 y[2] + h * (_A[6, 0] * k0[2] + _A[6, 3] * k3[2] + _A[6, 4] * k4[2] +
-                              _A[6, 5] * k5[2]),
-                 y[3] + h * (_A[6, 0] * k0[3] + _A[6, 3] * k3[3] + _A[6, 4] * k4[3] +
-                              _A[6, 5] * k5[3]),
-                 y[4] + h * (_A[6, 0] * k0[4] + _A[6, 3] * k3[4] + _A[6, 4] * k4[4] +
-                              _A[6, 5] * k5[4]))
-    k7 = rates(form, P, u + _C[7] * h,
-                 y[0] + h * (_A[7, 0] * k0[0] + _A[7, 3] * k3[0] + _A[7, 4] * k4[0] +
-                              _A[7, 5] * k5[0] + _A[7, 6] * k6[0]),
-                 y[1] + h * (_A[7, 0] * k0[1] + _A[7, 3] * k3[1] + _A[7, 4] * k4[1] +
-                              _A[7, 5] * k5[1] + _A[7, 6] * k6[1]),
-                 y[2] + h * (_A[7, 0] * k0[2] + _A[7, 3] * k3[2] + _A[7, 4] * k4[2] +
-                              _A[7, 5] * k5[2] + _A[7, 6] * k6[2]),
-                 y[3] + h * (_A[7, 0] * k0[3] + _A[7, 3] * k3[3] + _A[7, 4] * k4[3] +
-                              _A[7, 5] * k5[3] + _A[7, 6] * k6[3]),
-                 y[4] + h * (_A[7, 0] * k0[4] + _A[7, 3] * k3[4] + _A[7, 4] * k4[4] +
-                              _A[7, 5] * k5[4] + _A[7, 6] * k6[4]))
-    k8 = rates(form, P, u + _C[8] * h,
-                 y[0] + h * (_A[8, 0] * k0[0] + _A[8, 3] * k3[0] + _A[8, 4] * k4[0] +
-                              _A[8, 5] * k5[0] + _A[8, 6] * k6[0] + _A[8, 7] * k7[0]),
-                 y[1] + h * (_A[8, 0] * k0[1] + _A[8, 3] * k3[1] + _A[8, 4] * k4[1] +
-                              _A[8, 5] * k5[1] + _A[8, 6] * k6[1] + _A[8, 7] * k7[1]),
-                 y[2] + h * (_A[8, 0] * k0[2] + _A[8, 3] * k3[2] + _A[8, 4] * k4[2] +
-                              _A[8, 5] * k5[2] + _A[8, 6] * k6[2] + _A[8, 7] * k7[2]),
-                 y[3] + h * (_A[8, 0] * k0[3] + _A[8, 3] * k3[3] + _A[8, 4] * k4[3] +
-                              _A[8, 5] * k5[3] + _A[8, 6] * k6[3] + _A[8, 7] * k7[3]),
-                 y[4] + h * (_A[8, 0] * k0[4] + _A[8, 3] * k3[4] + _A[8, 4] * k4[4] +
-                              _A[8, 5] * k5[4] + _A[8, 6] * k6[4] + _A[8, 7] * k7[4]))
-    k9 = rates(form, P, u + _C[9] * h,
-                 y[0] + h * (_A[9, 0] * k0[0] + _A[9, 3] * k3[0] + _A[9, 4] * k4[0] +
-                              _A[9, 5] * k5[0] + _A[9, 6] * k6[0] + _A[9, 7] * k7[0] +
-                              _A[9, 8] * k8[0]),
-                 y[1] + h * (_A[9, 0] * k0[1] + _A[9, 3] * k3[1] + _A[9, 4] * k4[1] +
-                              _A[9, 5] * k5[1] + _A[9, 6] * k6[1] + _A[9, 7] * k7[1] +
-                              _A[9, 8] * k8[1]),
-                 y[2] + h * (_A[9, 0] * k0[2] + _A[9, 3] * k3[2] + _A[9, 4] * k4[2] +
-                              _A[9, 5] * k5[2] + _A[9, 6] * k6[2] + _A[9, 7] * k7[2] +
-                              _A[9, 8] * k8[2]),
-                 y[3] + h * (_A[9, 0] * k0[3] + _A[9, 3] * k3[3] + _A[9, 4] * k4[3] +
-                              _A[9, 5] * k5[3] + _A[9, 6] * k6[3] + _A[9, 7] * k7[3] +
-                              _A[9, 8] * k8[3]),
-                 y[4] + h * (_A[9, 0] * k0[4] + _A[9, 3] * k3[4] + _A[9, 4] * k4[4] +
-                              _A[9, 5] * k5[4] + _A[9, 6] * k6[4] + _A[9, 7] * k7[4] +
-                              _A[9, 8] * k8[4]))
-    k10 = rates(form, P, u + _C[10] * h,
-                 y[0] + h * (_A[10, 0] * k0[0] + _A[10, 3] * k3[0] + _A[10, 4] * k4[0] +
-                              _A[10, 5] * k5[0] + _A[10, 6] * k6[0] + _A[10, 7] * k7[0] +
-                              _A[10, 8] * k8[0] + _A[10, 9] * k9[0]),
-                 y[1] + h * (_A[10, 0] * k0[1] + _A[10, 3] * k3[1] + _A[10, 4] * k4[1] +
-                              _A[10, 5] * k5[1] + _A[10, 6] * k6[1] + _A[10, 7] * k7[1] +
-                              _A[10, 8] * k8[1] + _A[10, 9] * k9[1]),
-                 y[2] + h * (_A[10, 0] * k0[2] + _A[10, 3] * k3[2] + _A[10, 4] * k4[2] +
-                              _A[10, 5] * k5[2] + _A[10, 6] * k6[2] + _A[10, 7] * k7[2] +
-                              _A[10, 8] * k8[2] + _A[10, 9] * k9[2]),
-                 y[3] + h * (_A[10, 0] * k0[3] + _A[10, 3] * k3[3] + _A[10, 4] * k4[3] +
-                              _A[10, 5] * k5[3] + _A[10, 6] * k6[3] + _A[10, 7] * k7[3] +
-                              _A[10, 8] * k8[3] + _A[10, 9] * k9[3]),
-                 y[4] + h * (_A[10, 0] * k0[4] + _A[10, 3] * k3[4] + _A[10, 4] * k4[4] +
-                              _A[10, 5] * k5[4] + _A[10, 6] * k6[4] + _A[10, 7] * k7[4] +
-                              _A[10, 8] * k8[4] + _A[10, 9] * k9[4]))
-    k11 = rates(form, P, u + _C[11] * h,
-                 y[0] + h * (_A[11, 0] * k0[0] + _A[11, 3] * k3[0] + _A[11, 4] * k4[0] +
-                              _A[11, 5] * k5[0] + _A[11, 6] * k6[0] + _A[11, 7] * k7[0] +
-                              _A[11, 8] * k8[0] + _A[11, 9] * k9[0] + _A[11, 10] * k10[0]),
-                 y[1] + h * (_A[11, 0] * k0[1] + _A[11, 3] * k3[1] + _A[11, 4] * k4[1] +
-                              _A[11, 5] * k5[1] + _A[11, 6] * k6[1] + _A[11, 7] * k7[1] +
-                              _A[11, 8] * k8[1] + _A[11, 9] * k9[1] + _A[11, 10] * k10[1]),
-                 y[2] + h * (_A[11, 0] * k0[2] + _A[11, 3] * k3[2] + _A[11, 4] * k4[2] +
-                              _A[11, 5] * k5[2] + _A[11, 6] * k6[2] + _A[11, 7] * k7[2] +
-                              _A[11, 8] * k8[2] + _A[11, 9] * k9[2] + _A[11, 10] * k10[2]),
-                 y[3] + h * (_A[11, 0] * k0[3] + _A[11, 3] * k3[3] + _A[11, 4] * k4[3] +
-                              _A[11, 5] * k5[3] + _A[11, 6] * k6[3] + _A[11, 7] * k7[3] +
-                              _A[11, 8] * k8[3] + _A[11, 9] * k9[3] + _A[11, 10] * k10[3]),
-                 y[4] + h * (_A[11, 0] * k0[4] + _A[11, 3] * k3[4] + _A[11, 4] * k4[4] +
-                              _A[11, 5] * k5[4] + _A[11, 6] * k6[4] + _A[11, 7] * k7[4] +
-                              _A[11, 8] * k8[4] + _A[11, 9] * k9[4] + _A[11, 10] * k10[4]))
-    y_new = (
-        y[0] + h * (_B[0] * k0[0] + _B[5] * k5[0] + _B[6] * k6[0] + _B[7] * k7[0] + _B[8] * k8[0] +
-                     _B[9] * k9[0] + _B[10] * k10[0] + _B[11] * k11[0]),
-        y[1] + h * (_B[0] * k0[1] + _B[5] * k5[1] + _B[6] * k6[1] + _B[7] * k7[1] + _B[8] * k8[1] +
-                     _B[9] * k9[1] + _B[10] * k10[1] + _B[11] * k11[1]),
-        y[2] + h * (_B[0] * k0[2] + _B[5] * k5[2] + _B[6] * k6[2] + _B[7] * k7[2] + _B[8] * k8[2] +
-                     _B[9] * k9[2] + _B[10] * k10[2] + _B[11] * k11[2]),
-        y[3] + h * (_B[0] * k0[3] + _B[5] * k5[3] + _B[6] * k6[3] + _B[7] * k7[3] + _B[8] * k8[3] +
-                     _B[9] * k9[3] + _B[10] * k10[3] + _B[11] * k11[3]),
-        y[4] + h * (_B[0] * k0[4] + _B[5] * k5[4] + _B[6] * k6[4] + _B[7] * k7[4] + _B[8] * k8[4] +
-                     _B[9] * k9[4] + _B[10] * k10[4] + _B[11] * k11[4]),
-    )
-    k12 = rates(form, P, u + h, y_new[0], y_new[1], y_new[2], y_new[3], y_new[4])
-    return y_new, (k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12)
-
-
-@njit(**_JIT)
-def error_norm(K: Any, h: float, y: Any, y_new: Any, atol: Any, rtol: float) -> float:
-    """batch_ode.error_norm for one case (p, V, s)."""
-    e5n = 0.0
-    e3n = 0.0
-    for i in range(3):
-        a5 = 0.0
-        a3 = 0.0
-        for j in range(13):
-            a5 += _E5[j] * K[j][i]
-            a3 += _E3[j] * K[j][i]
-        sc = atol[i] + rtol * max(abs(y[i]), abs(y_new[i]))
-        e5n += (a5 / sc) ** 2
-        e3n += (a3 / sc) ** 2
-    denom = e5n + 0.01 * e3n
-    if denom == 0.0:
-        return 0.0
-    if not math.isfinite(denom):
-        return math.inf
-    return abs(h) * e5n / math.sqrt(denom * 3.0)
-
-
-@njit(**_JIT)
-def integrate(form: int, P: Any, rtol: float, max_steps: int) -> Any:
-    """batch_ode.integrate for one case at t_f = P[TF]: (ok, end state, peak),
-    peak = (force, fu, slot 1, slot 2), each slot (est, ua, ub, sa, sb, ya, yb), as
-    batch_ode._track_peak keeps it."""
-    y = (P[M] * P[VL], 0.0, 0.0, 0.0, 0.0)
+def integrate(form: int, P: Any, rtol: float, max_steps: int, y0: Any, dop_step: Any,
+              rates_at: Any) -> Any:
+    """batch_ode.integrate for one case at t_f = P[TF] from the state y0, (p, V, s) with
+    dop_step, rates_at = step3, rates3_at or (p, V, s, q, W) with step5, rates5_at:
+    (ok, end state, peak), peak = (force, fu, slot 1, slot 2), each slot
+    (est, ua, ub, sa, sb, ya, yb), as batch_ode._track_peak keeps it."""
+    y = y0
     atol = (1e-3 * rtol * P[M] * P[VL], 1e-3 * rtol * P[VMAX], 1e-3 * rtol * P[D0])
     ubreak = _KINK_U if form == 1 else 0.0
     h = min(max(0.3 * math.sqrt(P[M] / (0.1 * P[RHO] * P[D0] ** 3 + P[M])), 1e-4), 0.05)
@@ -299,7 +95,7 @@ def integrate(form: int, P: Any, rtol: float, max_steps: int) -> Any:
     for _ in range(max_steps):
         ustop = ubreak if u < ubreak else 1.0
         hh = min(h, ustop - u)
-        y_new, K = step(form, P, u, y, hh, k0)
+        y_new, K = dop_step(form, P, u, y, hh, k0)
         err = error_norm(K, hh, y, y_new, atol, rtol)
         if err <= 1.0:
             u_new = ustop if hh >= ustop - u else u + hh
@@ -333,21 +129,57 @@ def trial_rtol(dx_prev: float, rtol: float, rtol_loose: float) -> float:
 
 
 @njit(**_JIT)
+def _next_trial(t: float, dx: float, lo: float, hi: float, t_max: float) -> tuple[float, bool]:
+    """mass_balance.batch._newton_step after dx: (next t, inside the bracket?)."""
+    dx = min(2.1, max(-2.1, dx))
+    t_new = t * math.exp(dx)
+    inside = lo < t_new < hi
+    if not inside:
+        if lo > 0.0 and hi < math.inf:
+            t_new = math.sqrt(lo * hi)
+        elif lo > 0.0:
+            t_new = 4.0 * lo
+        else:
+            t_new = 0.25 * hi
+    return min(t_new, t_max), inside and abs(dx) < 2.1
+
+
+@njit(**_JIT)
 def newton(form: int, P: Any, t0: float, lo: float, hi: float, S: Any, slope: float) -> Any:
     """mass_balance.batch.newton_search for one case: (status 0/1/2, t_f, t_eval, end
-    state, peak) with the end state and peak of the trial at t_eval."""
+    state, peak) with the end state (p, V, s) and peak of the trial at t_eval.
+
+    Trials at the tight tolerance (the last one or two) integrate (p, V, s) only and
+    take the Newton slope g = d ln V / d ln t_f from the last trial with the
+    sensitivities (its t_f within ~1e-3 of the root); the error that leaves in the
+    step is |dx| times the slope's relative change, so the convergence test
+    |dx| < newton_rtol means the same as with the trial's own slope."""
     rtol, rtol_loose, newton_rtol, t_max = S[0], S[1], S[2], S[3]
     max_newton, max_steps = int(S[4]), int(S[5])
     vmax = P[VMAX]
+    p0 = P[M] * P[VL]
+    y3 = (p0, 0.0, 0.0)
+    c0 = (-1.0, 0.0, 0.0, 0.0, 0.0, y3, y3)
+    none = (-1.0, 0.0, c0, c0)  # peak bookkeeping of no trial (status != 0)
     t = t0
     dx_prev = math.inf
+    g = 0.0
     for _ in range(max_newton):
         rt = trial_rtol(dx_prev, rtol, rtol_loose)
         P[TF] = t
-        ok, y, pk = integrate(form, P, rt, max_steps)
-        if not ok:  # the integration itself failed: a scan would fail the same way
-            return _FAILED_INTEGRATION, t, t, y, pk
-        v, w = y[1], y[4]
+        lite = rt <= rtol and g > 0.0
+        if lite:  # near the root: no sensitivities
+            ok, y, pk = integrate(form, P, rt, max_steps, y3, step3, rates3_at)
+            if not ok:  # the integration itself failed: a scan would fail the same way
+                return _FAILED_INTEGRATION, t, t, y, pk
+            v, w = y[1], g * y[1] / t
+        else:
+            ok, y5, _ = integrate(form, P, rt, max_steps, (p0, 0.0, 0.0, 0.0, 0.0), step5,
+                                  rates5_at)
+            if not ok:
+                return _FAILED_INTEGRATION, t, t, y3, none
+            v, w = y5[1], y5[4]
+            g = w * t / v if (v > 0.0 and w > 0.0) else 0.0
         f = v - vmax
         if abs(f) > 100.0 * rt * vmax:  # the sign of f is sure at this tolerance
             if f < 0.0:
@@ -355,27 +187,17 @@ def newton(form: int, P: Any, t0: float, lo: float, hi: float, S: Any, slope: fl
             else:
                 hi = min(hi, t)
         if t >= t_max and f < 0.0:
-            return 1, t, t, y, pk
+            return 1, t, t, y3, none
         good = v > 0.0 and w > 0.0
         dx = -math.log(v / vmax) * v / (w * t) if good else (1.4 if f < 0.0 else -1.4)
-        dx = min(2.1, max(-2.1, dx))
-        t_new = t * math.exp(dx)
-        inside = lo < t_new < hi
-        if not inside:
-            if lo > 0.0 and hi < math.inf:
-                t_new = math.sqrt(lo * hi)
-            elif lo > 0.0:
-                t_new = 4.0 * lo
-            else:
-                t_new = 0.25 * hi
-        t_new = min(t_new, t_max)
-        if good and inside and abs(dx) < 2.1 and rt <= rtol and abs(t_new / t - 1.0) < newton_rtol:
+        t_new, exact = _next_trial(t, dx, lo, hi, t_max)
+        if lite and good and exact and abs(t_new / t - 1.0) < newton_rtol:
             return 0, t_new, t, y, pk
         if f < 0.0 and w < 0.0 and slope <= 0.0:  # longer fills hold less air: scan
-            return 2, t, t, y, pk
+            return 2, t, t, y3, none
         dx_prev = math.log(t_new / t)
         t = t_new
-    return 2, t, t, y, pk
+    return 2, t, t, y3, none
 
 
 @njit(**_JIT)
@@ -387,7 +209,8 @@ def scan_bracket(form: int, P: Any, t_inf: float, S: Any,
     t = min(0.25 * t_inf, t_max)
     while True:
         P[TF] = t
-        ok, y, _ = integrate(form, P, rtol, max_steps)
+        ok, y, _ = integrate(form, P, rtol, max_steps, (P[M] * P[VL], 0.0, 0.0), step3,
+                             rates3_at)
         if not ok or t < 1e-12:
             return 2, t, t
         if y[1] < vmax:
@@ -398,7 +221,8 @@ def scan_bracket(form: int, P: Any, t_inf: float, S: Any,
     while t < t_max:
         t_next = min(1.5 * t, t_max)
         P[TF] = t_next
-        ok, y, _ = integrate(form, P, rtol, max_steps)
+        ok, y, _ = integrate(form, P, rtol, max_steps, (P[M] * P[VL], 0.0, 0.0), step3,
+                             rates3_at)
         if not ok:
             return 2, t, t
         if y[1] >= vmax:
@@ -413,7 +237,7 @@ def scan_bracket(form: int, P: Any, t_inf: float, S: Any,
 @njit(**_JIT)
 def _sub_step(form: int, P: Any, u0: float, y0: Any, k0: Any, x: float) -> tuple[float, float]:
     """(F, dF/du) at u0 + x after one DOP853 step of length x from (u0, y0)."""
-    y_x = step(form, P, u0, y0, x, k0)[0]
+    y_x = step3(form, P, u0, y0, x, k0)[0]
     return force_and_slope(form, P, u0 + x, y_x[0])
 
 
@@ -447,7 +271,7 @@ def _refine_slot(form: int, P: Any, c: Any, peak_rtol: float, best_f: float,
     width = ub - u0
     if not (s_lo > 0.0 and s_hi < 0.0 and width > 0.0):
         return best_f, best_u
-    k0 = rates_at(form, P, u0, y0)
+    k0 = rates3_at(form, P, u0, y0)
     a, b, fa, fb, x_old = 0.0, width, s_lo, s_hi, -1.0
     for _ in range(60):
         x = (a * fb - b * fa) / (fb - fa)
@@ -483,7 +307,7 @@ def solve_one(form: int, P: Any, S: Any, nodes: Any, weights: Any, out: Any) -> 
     P[TF] = t_eval  # y and pk belong to the trial at t_eval
     out[0] = t_f
     out[1] = y[2] * t_f / t_eval
-    out[2] = y[0] / (P[M] + added_mass(form, P[RHO], P[D0], 1.0)[0])
+    out[2] = y[0] / (P[M] + added_mass(form, P, 1.0)[0])
     f_peak, u_peak = refine_peak(form, P, pk, S[6])
     out[3] = f_peak
     out[4] = u_peak * u_peak * t_f
@@ -496,15 +320,14 @@ def solve_all(form: int, params: Any, S: Any, nodes: Any, weights: Any, out: Any
               status: Any) -> None:
     """solve_one over all cases, in parallel (numba.prange)."""
     for i in prange(params.shape[0]):
-        P = np.empty(10)
-        P[:9] = params[i]
+        P = case_vector(form, params[i])
         status[i] = solve_one(form, P, S, nodes, weights, out[i])
 
 
 def solve_numba(pr: ode.Params, st: ode.FastSettings) -> dict[str, np.ndarray]:
     """All outputs for one added-mass form by the compiled backend."""
     n = len(pr)
-    params = np.empty((n, 9))
+    params = np.empty((n, N_INPUTS))
     for j, a in enumerate((pr.d0, pr.ls, pr.cds, pr.c, pr.m, pr.rho, pr.vl, pr.vmax)):
         params[:, j] = a
     params[:, G] = pr.gravity
