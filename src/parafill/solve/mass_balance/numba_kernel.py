@@ -76,13 +76,12 @@ def fill_time_estimates(P: Any, nodes: Any, weights: Any,
 
 
 @njit(**_JIT)
-def integrate(form: int, P: Any, rtol: float, max_steps: int, y0: Any, dop_step: Any,
-              rates_at: Any) -> Any:
-    """batch_ode.integrate for one case at t_f = P[TF] from the state y0, (p, V, s) with
-    dop_step, rates_at = step3, rates3_at or (p, V, s, q, W) with step5, rates5_at:
-    (ok, end state, peak), peak = (force, fu, slot 1, slot 2), each slot
-    (est, ua, ub, sa, sb, ya, yb), as batch_ode._track_peak keeps it."""
-    y = y0
+def integrate(form: int, P: Any, rtol: float, max_steps: int, sens: bool) -> Any:
+    """batch_ode.integrate for one case at t_f = P[TF]: (ok, end state, peak),
+    peak = (force, fu, slot 1, slot 2), each slot (est, ua, ub, sa, sb, ya, yb), as
+    batch_ode._track_peak keeps it. The state is (p, V, s, q, W); without ``sens`` the
+    sensitivities q, W are not integrated (step3) and stay zero."""
+    y = (P[M] * P[VL], 0.0, 0.0, 0.0, 0.0)
     atol = (1e-3 * rtol * P[M] * P[VL], 1e-3 * rtol * P[VMAX], 1e-3 * rtol * P[D0])
     ubreak = _KINK_U if form == 1 else 0.0
     h = min(max(0.3 * math.sqrt(P[M] / (0.1 * P[RHO] * P[D0] ** 3 + P[M])), 1e-4), 0.05)
@@ -91,11 +90,11 @@ def integrate(form: int, P: Any, rtol: float, max_steps: int, y0: Any, dop_step:
     c1 = (-1.0, 0.0, 0.0, 0.0, 0.0, y, y)  # candidate steps: (est, ua, ub, sa, sb, ya, yb)
     c2 = c1
     f_cur, s_cur = force_and_slope(form, P, u, y[0])
-    k0 = rates_at(form, P, u, y)
+    k0 = rates5_at(form, P, u, y) if sens else rates3_at(form, P, u, y)
     for _ in range(max_steps):
         ustop = ubreak if u < ubreak else 1.0
         hh = min(h, ustop - u)
-        y_new, K = dop_step(form, P, u, y, hh, k0)
+        y_new, K = step5(form, P, u, y, hh, k0) if sens else step3(form, P, u, y, hh, k0)
         err = error_norm(K, hh, y, y_new, atol, rtol)
         if err <= 1.0:
             u_new = ustop if hh >= ustop - u else u + hh
@@ -157,8 +156,7 @@ def newton(form: int, P: Any, t0: float, lo: float, hi: float, S: Any, slope: fl
     rtol, rtol_loose, newton_rtol, t_max = S[0], S[1], S[2], S[3]
     max_newton, max_steps = int(S[4]), int(S[5])
     vmax = P[VMAX]
-    p0 = P[M] * P[VL]
-    y3 = (p0, 0.0, 0.0)
+    y3 = (P[M] * P[VL], 0.0, 0.0, 0.0, 0.0)
     c0 = (-1.0, 0.0, 0.0, 0.0, 0.0, y3, y3)
     none = (-1.0, 0.0, c0, c0)  # peak bookkeeping of no trial (status != 0)
     t = t0
@@ -169,13 +167,12 @@ def newton(form: int, P: Any, t0: float, lo: float, hi: float, S: Any, slope: fl
         P[TF] = t
         lite = rt <= rtol and g > 0.0
         if lite:  # near the root: no sensitivities
-            ok, y, pk = integrate(form, P, rt, max_steps, y3, step3, rates3_at)
+            ok, y, pk = integrate(form, P, rt, max_steps, False)
             if not ok:  # the integration itself failed: a scan would fail the same way
                 return _FAILED_INTEGRATION, t, t, y, pk
             v, w = y[1], g * y[1] / t
         else:
-            ok, y5, _ = integrate(form, P, rt, max_steps, (p0, 0.0, 0.0, 0.0, 0.0), step5,
-                                  rates5_at)
+            ok, y5, _ = integrate(form, P, rt, max_steps, True)
             if not ok:
                 return _FAILED_INTEGRATION, t, t, y3, none
             v, w = y5[1], y5[4]
@@ -209,8 +206,7 @@ def scan_bracket(form: int, P: Any, t_inf: float, S: Any,
     t = min(0.25 * t_inf, t_max)
     while True:
         P[TF] = t
-        ok, y, _ = integrate(form, P, rtol, max_steps, (P[M] * P[VL], 0.0, 0.0), step3,
-                             rates3_at)
+        ok, y, _ = integrate(form, P, rtol, max_steps, False)
         if not ok or t < 1e-12:
             return 2, t, t
         if y[1] < vmax:
@@ -221,8 +217,7 @@ def scan_bracket(form: int, P: Any, t_inf: float, S: Any,
     while t < t_max:
         t_next = min(1.5 * t, t_max)
         P[TF] = t_next
-        ok, y, _ = integrate(form, P, rtol, max_steps, (P[M] * P[VL], 0.0, 0.0), step3,
-                             rates3_at)
+        ok, y, _ = integrate(form, P, rtol, max_steps, False)
         if not ok:
             return 2, t, t
         if y[1] >= vmax:

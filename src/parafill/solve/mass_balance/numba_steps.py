@@ -120,9 +120,15 @@ def rates5(form: int, P: Any, u: float, p: float, V: float, s: float, q: float,
 
 
 @njit(**_JIT)
-def rates3_at(form: int, P: Any, u: float, y: Any) -> tuple[float, float, float]:
-    """rates3 at the state tuple y."""
-    return rates3(form, P, u, y[0], y[1], y[2])
+def _pad(k: Any) -> tuple[float, float, float, float, float]:
+    """A rates3 triple as a 5-tuple (q and W rates zero)."""
+    return k[0], k[1], k[2], 0.0, 0.0
+
+
+@njit(**_JIT)
+def rates3_at(form: int, P: Any, u: float, y: Any) -> tuple[float, float, float, float, float]:
+    """rates3 at the state tuple y, padded to a 5-tuple (_pad)."""
+    return _pad(rates3(form, P, u, y[0], y[1], y[2]))
 
 
 @njit(**_JIT)
@@ -306,9 +312,8 @@ def step5(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, 
 
 @njit(**_JIT)
 def step3(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, Any]:
-    """One DOP853 step of length h from (u, y), k0 = rates3 at (u, y), for the 3
-    states: (y(u + h), the 13 stage rates). Written out over the nonzero entries of
-    scipy's tableau."""
+    """step5 for (p, V, s) only: y, k0 and the results are 5-tuples as in step5, their
+    last two entries (q, W) unused (k0) or zero (the results)."""
     a = h * _A[1, 0]
     k1 = rates3(form, P, u + _C[1] * h,
             y[0] + a * k0[0],
@@ -397,5 +402,7 @@ def step3(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, 
                      _B[11] * k11[2]),
     )
     k12 = rates3(form, P, u + h, y_new[0], y_new[1], y_new[2])
-    return y_new, (k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12)
+    return (y_new[0], y_new[1], y_new[2], 0.0, 0.0), (k0, _pad(k1), _pad(k2), _pad(k3),
+        _pad(k4), _pad(k5), _pad(k6), _pad(k7), _pad(k8), _pad(k9), _pad(k10), _pad(k11),
+        _pad(k12))
 
