@@ -94,8 +94,11 @@ def integrate(form: int, P: Any, rtol: float, max_steps: int, sens: bool) -> Any
     for _ in range(max_steps):
         ustop = ubreak if u < ubreak else 1.0
         hh = min(h, ustop - u)
-        y_new, K = step5(form, P, u, y, hh, k0) if sens else step3(form, P, u, y, hh, k0)
-        err = error_norm(K, hh, y, y_new, atol, rtol)
+        if sens:
+            y_new, k_new, e5, e3 = step5(form, P, u, y, hh, k0)
+        else:
+            y_new, k_new, e5, e3 = step3(form, P, u, y, hh, k0)
+        err = error_norm(e5, e3, hh, y, y_new, atol, rtol)
         if err <= 1.0:
             u_new = ustop if hh >= ustop - u else u + hh
             f_new, s_new = force_and_slope(form, P, u_new, y_new[0])
@@ -108,13 +111,13 @@ def integrate(form: int, P: Any, rtol: float, max_steps: int, sens: bool) -> Any
                     c1 = (est, u, u_new, s_cur, s_new, y, y_new)
                 elif est > c2[0]:
                     c2 = (est, u, u_new, s_cur, s_new, y, y_new)
-            u, y, k0, f_cur, s_cur = u_new, y_new, K[12], f_new, s_new
-            factor = _MAX_FACTOR if err == 0.0 else _SAFETY * err**_ERR_EXP
+            u, y, k0, f_cur, s_cur = u_new, y_new, k_new, f_new, s_new
+            factor = _MAX_FACTOR if err == 0.0 else _SAFETY / math.sqrt(math.sqrt(math.sqrt(err)))
             h = hh * min(_MAX_FACTOR, max(_MIN_FACTOR, factor))
             if u >= 1.0:
                 return True, y, (best_f, best_u, c1, c2)
         else:
-            factor = _SAFETY * err**_ERR_EXP if math.isfinite(err) else _MIN_FACTOR
+            factor = _SAFETY / math.sqrt(math.sqrt(math.sqrt(err))) if math.isfinite(err) else _MIN_FACTOR
             h = hh * min(1.0, max(_MIN_FACTOR, factor))
         if not h >= 1e-14:
             break

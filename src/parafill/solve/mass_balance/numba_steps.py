@@ -150,19 +150,15 @@ def force_and_slope(form: int, P: Any, u: float, p: float) -> tuple[float, float
 
 
 @njit(**_JIT)
-def error_norm(K: Any, h: float, y: Any, y_new: Any, atol: Any, rtol: float) -> float:
-    """batch_ode.error_norm for one case (p, V, s)."""
-    e5n = 0.0
-    e3n = 0.0
-    for i in range(3):
-        a5 = 0.0
-        a3 = 0.0
-        for j in range(13):
-            a5 += _E5[j] * K[j][i]
-            a3 += _E3[j] * K[j][i]
-        sc = atol[i] + rtol * max(abs(y[i]), abs(y_new[i]))
-        e5n += (a5 / sc) ** 2
-        e3n += (a3 / sc) ** 2
+def error_norm(e5: Any, e3: Any, h: float, y: Any, y_new: Any, atol: Any,
+               rtol: float) -> float:
+    """batch_ode.error_norm for one case, from the error estimates of (p, V, s) that
+    step5 or step3 return (scipy DOP853's combined 5th/3rd-order norm; <= 1: accept)."""
+    sc0 = atol[0] + rtol * max(abs(y[0]), abs(y_new[0]))
+    sc1 = atol[1] + rtol * max(abs(y[1]), abs(y_new[1]))
+    sc2 = atol[2] + rtol * max(abs(y[2]), abs(y_new[2]))
+    e5n = (e5[0] / sc0) ** 2 + (e5[1] / sc1) ** 2 + (e5[2] / sc2) ** 2
+    e3n = (e3[0] / sc0) ** 2 + (e3[1] / sc1) ** 2 + (e3[2] / sc2) ** 2
     denom = e5n + 0.01 * e3n
     if denom == 0.0:
         return 0.0
@@ -173,9 +169,9 @@ def error_norm(K: Any, h: float, y: Any, y_new: Any, atol: Any, rtol: float) -> 
 
 @njit(**_JIT)
 def step5(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, Any]:
-    """One DOP853 step of length h from (u, y), k0 = rates5 at (u, y), for the 5
-    states: (y(u + h), the 13 stage rates). Written out over the nonzero entries of
-    scipy's tableau."""
+    """One DOP853 step of length h from (u, y), k0 = rates5 at (u, y): (y(u + h), the
+    rates there, and the 5th- and 3rd-order error estimates of p, V, s (scipy's E5, E3
+    weights)). Written out over the nonzero entries of scipy's tableau."""
     a = h * _A[1, 0]
     k1 = rates5(form, P, u + _C[1] * h,
             y[0] + a * k0[0],
@@ -306,14 +302,30 @@ def step5(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, 
                      _B[11] * k11[4]),
     )
     k12 = rates5(form, P, u + h, y_new[0], y_new[1], y_new[2], y_new[3], y_new[4])
-    return y_new, (k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12)
+    e5 = (
+        _E5[0] * k0[0] + _E5[5] * k5[0] + _E5[6] * k6[0] + _E5[7] * k7[0] +
+        _E5[8] * k8[0] + _E5[9] * k9[0] + _E5[10] * k10[0] + _E5[11] * k11[0],
+        _E5[0] * k0[1] + _E5[5] * k5[1] + _E5[6] * k6[1] + _E5[7] * k7[1] +
+        _E5[8] * k8[1] + _E5[9] * k9[1] + _E5[10] * k10[1] + _E5[11] * k11[1],
+        _E5[0] * k0[2] + _E5[5] * k5[2] + _E5[6] * k6[2] + _E5[7] * k7[2] +
+        _E5[8] * k8[2] + _E5[9] * k9[2] + _E5[10] * k10[2] + _E5[11] * k11[2],
+    )
+    e3 = (
+        _E3[0] * k0[0] + _E3[5] * k5[0] + _E3[6] * k6[0] + _E3[7] * k7[0] +
+        _E3[8] * k8[0] + _E3[9] * k9[0] + _E3[10] * k10[0] + _E3[11] * k11[0],
+        _E3[0] * k0[1] + _E3[5] * k5[1] + _E3[6] * k6[1] + _E3[7] * k7[1] +
+        _E3[8] * k8[1] + _E3[9] * k9[1] + _E3[10] * k10[1] + _E3[11] * k11[1],
+        _E3[0] * k0[2] + _E3[5] * k5[2] + _E3[6] * k6[2] + _E3[7] * k7[2] +
+        _E3[8] * k8[2] + _E3[9] * k9[2] + _E3[10] * k10[2] + _E3[11] * k11[2],
+    )
+    return y_new, k12, e5, e3
 
 
 
 @njit(**_JIT)
 def step3(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, Any]:
-    """step5 for (p, V, s) only: y, k0 and the results are 5-tuples as in step5, their
-    last two entries (q, W) unused (k0) or zero (the results)."""
+    """step5 for (p, V, s) only: y, k0 and the two results y(u + h) and its rates are
+    5-tuples as in step5, their last two entries (q, W) unused (y, k0) or zero."""
     a = h * _A[1, 0]
     k1 = rates3(form, P, u + _C[1] * h,
             y[0] + a * k0[0],
@@ -402,7 +414,21 @@ def step3(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, 
                      _B[11] * k11[2]),
     )
     k12 = rates3(form, P, u + h, y_new[0], y_new[1], y_new[2])
-    return (y_new[0], y_new[1], y_new[2], 0.0, 0.0), (k0, _pad(k1), _pad(k2), _pad(k3),
-        _pad(k4), _pad(k5), _pad(k6), _pad(k7), _pad(k8), _pad(k9), _pad(k10), _pad(k11),
-        _pad(k12))
+    e5 = (
+        _E5[0] * k0[0] + _E5[5] * k5[0] + _E5[6] * k6[0] + _E5[7] * k7[0] +
+        _E5[8] * k8[0] + _E5[9] * k9[0] + _E5[10] * k10[0] + _E5[11] * k11[0],
+        _E5[0] * k0[1] + _E5[5] * k5[1] + _E5[6] * k6[1] + _E5[7] * k7[1] +
+        _E5[8] * k8[1] + _E5[9] * k9[1] + _E5[10] * k10[1] + _E5[11] * k11[1],
+        _E5[0] * k0[2] + _E5[5] * k5[2] + _E5[6] * k6[2] + _E5[7] * k7[2] +
+        _E5[8] * k8[2] + _E5[9] * k9[2] + _E5[10] * k10[2] + _E5[11] * k11[2],
+    )
+    e3 = (
+        _E3[0] * k0[0] + _E3[5] * k5[0] + _E3[6] * k6[0] + _E3[7] * k7[0] +
+        _E3[8] * k8[0] + _E3[9] * k9[0] + _E3[10] * k10[0] + _E3[11] * k11[0],
+        _E3[0] * k0[1] + _E3[5] * k5[1] + _E3[6] * k6[1] + _E3[7] * k7[1] +
+        _E3[8] * k8[1] + _E3[9] * k9[1] + _E3[10] * k10[1] + _E3[11] * k11[1],
+        _E3[0] * k0[2] + _E3[5] * k5[2] + _E3[6] * k6[2] + _E3[7] * k7[2] +
+        _E3[8] * k8[2] + _E3[9] * k9[2] + _E3[10] * k10[2] + _E3[11] * k11[2],
+    )
+    return (y_new[0], y_new[1], y_new[2], 0.0, 0.0), _pad(k12), e5, e3
 
