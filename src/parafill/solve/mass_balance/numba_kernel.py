@@ -36,7 +36,7 @@ from .numba_steps import (
     G,
     added_mass,
     case_vector,
-    error_norm,
+    inverse_error_squared,
     force_and_slope,
     inflow_factor,
     rates3_at,
@@ -46,8 +46,7 @@ from .numba_steps import (
 )
 
 _KINK_U = math.sqrt(ode.FULL_KINK_T)
-_SAFETY, _MIN_FACTOR, _MAX_FACTOR, _ERR_EXP = (ode._SAFETY, ode._MIN_FACTOR, ode._MAX_FACTOR,
-                                               ode._ERR_EXP)
+_SAFETY, _MIN_FACTOR, _MAX_FACTOR = ode._SAFETY, ode._MIN_FACTOR, ode._MAX_FACTOR
 #: Internal status: a trial integration ran out of steps (reported as 2, no scan tried).
 _FAILED_INTEGRATION = fmb.FAILED_INTEGRATION
 __all__ = ["C2", "CDS", "CV", "KD", "case_vector", "solve_all", "solve_numba", "threads"]
@@ -98,8 +97,8 @@ def integrate(form: int, P: Any, rtol: float, max_steps: int, sens: bool) -> Any
             y_new, k_new, e5, e3 = step5(form, P, u, y, hh, k0)
         else:
             y_new, k_new, e5, e3 = step3(form, P, u, y, hh, k0)
-        err = error_norm(e5, e3, hh, y, y_new, atol, rtol)
-        if err <= 1.0:
+        r = inverse_error_squared(e5, e3, hh, y, y_new, atol, rtol)
+        if r >= 1.0:  # error norm <= 1: accept
             u_new = ustop if hh >= ustop - u else u + hh
             f_new, s_new = force_and_slope(form, P, u_new, y_new[0])
             if max(f_new, f_cur) > best_f:
@@ -112,16 +111,22 @@ def integrate(form: int, P: Any, rtol: float, max_steps: int, sens: bool) -> Any
                 elif est > c2[0]:
                     c2 = (est, u, u_new, s_cur, s_new, y, y_new)
             u, y, k0, f_cur, s_cur = u_new, y_new, k_new, f_new, s_new
-            factor = _MAX_FACTOR if err == 0.0 else _SAFETY / math.sqrt(math.sqrt(math.sqrt(err)))
-            h = hh * min(_MAX_FACTOR, max(_MIN_FACTOR, factor))
+            h = hh * min(_MAX_FACTOR, max(_MIN_FACTOR, step_factor(r)))
             if u >= 1.0:
                 return True, y, (best_f, best_u, c1, c2)
         else:
-            factor = _SAFETY / math.sqrt(math.sqrt(math.sqrt(err))) if math.isfinite(err) else _MIN_FACTOR
-            h = hh * min(1.0, max(_MIN_FACTOR, factor))
+            h = hh * min(1.0, max(_MIN_FACTOR, step_factor(r)))
         if not h >= 1e-14:
             break
     return False, y, (best_f, best_u, c1, c2)
+
+
+@njit(**_JIT)
+def step_factor(r: float) -> float:
+    """scipy DOP853's step factor 0.9 err^(-1/8) (before its clip to 0.2-10), from
+    r = err^-2 (inverse_error_squared) as 0.9 r^(1/16): four square roots, a shorter
+    chain of dependent operations between two steps than a power or a division."""
+    return _SAFETY * math.sqrt(math.sqrt(math.sqrt(math.sqrt(r))))
 
 
 @njit(**_JIT)

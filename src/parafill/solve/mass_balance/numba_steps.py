@@ -150,21 +150,24 @@ def force_and_slope(form: int, P: Any, u: float, p: float) -> tuple[float, float
 
 
 @njit(**_JIT)
-def error_norm(e5: Any, e3: Any, h: float, y: Any, y_new: Any, atol: Any,
-               rtol: float) -> float:
-    """batch_ode.error_norm for one case, from the error estimates of (p, V, s) that
-    step5 or step3 return (scipy DOP853's combined 5th/3rd-order norm; <= 1: accept)."""
+def inverse_error_squared(e5: Any, e3: Any, h: float, y: Any, y_new: Any, atol: Any,
+                          rtol: float) -> float:
+    """err^-2 for scipy DOP853's combined 5th/3rd-order error norm err (batch_ode.error_norm:
+    accept where err <= 1), from the error estimates of (p, V, s) that step5 or step3
+    return: 3 (e5n + 0.01 e3n) / (h e5n)^2; inf where err = 0, 0 where the estimate is not
+    finite (reject). The inverse square needs no square root before the step factor."""
     sc0 = atol[0] + rtol * max(abs(y[0]), abs(y_new[0]))
     sc1 = atol[1] + rtol * max(abs(y[1]), abs(y_new[1]))
     sc2 = atol[2] + rtol * max(abs(y[2]), abs(y_new[2]))
     e5n = (e5[0] / sc0) ** 2 + (e5[1] / sc1) ** 2 + (e5[2] / sc2) ** 2
     e3n = (e3[0] / sc0) ** 2 + (e3[1] / sc1) ** 2 + (e3[2] / sc2) ** 2
-    denom = e5n + 0.01 * e3n
-    if denom == 0.0:
+    num = 3.0 * (e5n + 0.01 * e3n)
+    if not num < math.inf:  # inf or NaN: an overflow in a rejected step
         return 0.0
-    if not math.isfinite(denom):
+    he = h * e5n
+    if he == 0.0:
         return math.inf
-    return abs(h) * e5n / math.sqrt(denom * 3.0)
+    return num / (he * he)
 
 
 @njit(**_JIT)
