@@ -49,6 +49,11 @@ _KINK_U = math.sqrt(ode.FULL_KINK_T)
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = ode._SAFETY, ode._MIN_FACTOR, ode._MAX_FACTOR
 #: Internal status: a trial integration ran out of steps (reported as 2, no scan tried).
 _FAILED_INTEGRATION = fmb.FAILED_INTEGRATION
+#: A trial whose trial_rtol is at most this times rtol (its Newton step from the last
+#: trial at most ~3e-3) runs at rtol without sensitivities: Newton's error after such a
+#: step is ~0.03 dx^2 (measured median; 0.12 at the 90th percentile), so it is often the
+#: last trial, where one at trial_rtol with the sensitivities would need another.
+_LITE = 10.0
 __all__ = ["C2", "CDS", "CV", "KD", "case_vector", "solve_all", "solve_numba", "threads"]
 
 
@@ -156,10 +161,10 @@ def newton(form: int, P: Any, t0: float, lo: float, hi: float, S: Any, slope: fl
     """mass_balance.batch.newton_search for one case: (status 0/1/2, t_f, t_eval, end
     state, peak) with the end state (p, V, s) and peak of the trial at t_eval.
 
-    Trials at the tight tolerance (the last one or two) integrate (p, V, s) only and
-    take the Newton slope g = d ln V / d ln t_f from the last trial with the
-    sensitivities (its t_f within ~1e-3 of the root); the error that leaves in the
-    step is |dx| times the slope's relative change, so the convergence test
+    Trials near the root (the last one or two, _LITE) run at rtol, integrate (p, V, s)
+    only and take the Newton slope g = d ln V / d ln t_f from the last trial with the
+    sensitivities (its t_f within ~3e-3 of the root); the error that leaves in the
+    step is |dx| times the slope's relative change (~1e-4), so the convergence test
     |dx| < newton_rtol means the same as with the trial's own slope."""
     rtol, rtol_loose, newton_rtol, t_max = S[0], S[1], S[2], S[3]
     max_newton, max_steps = int(S[4]), int(S[5])
@@ -173,8 +178,9 @@ def newton(form: int, P: Any, t0: float, lo: float, hi: float, S: Any, slope: fl
     for _ in range(max_newton):
         rt = trial_rtol(dx_prev, rtol, rtol_loose)
         P[TF] = t
-        lite = rt <= rtol and g > 0.0
-        if lite:  # near the root: no sensitivities
+        lite = rt <= _LITE * rtol and g > 0.0
+        if lite:  # near the root: no sensitivities, at rtol
+            rt = rtol
             ok, y, pk = integrate(form, P, rt, max_steps, False)
             if not ok:  # the integration itself failed: a scan would fail the same way
                 return _FAILED_INTEGRATION, t, t, y, pk
