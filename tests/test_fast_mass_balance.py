@@ -203,33 +203,93 @@ def test_drag_force_is_the_models():
     assert out["peak_force_N"][0] == pytest.approx(f_end, rel=1e-9)
 
 
+def _one_case(r: np.random.Generator, form: int) -> tuple[np.ndarray, fmb.Params, float]:
+    """A random case as the numba kernel's input row and as batch_ode.Params, and a t_f."""
+    d0, m, rho = r.uniform(0.5, 40), r.uniform(0.5, 5000), r.uniform(0.2, 1.2)
+    inputs = np.array([d0, d0 * r.uniform(0.7, 1.5), 0.5 * d0**2, r.uniform(0, 0.3), m, rho,
+                       r.uniform(5, 150), d0**3 / 15, 9.80665])
+    return inputs, fmb.Params(*(np.array([x]) for x in inputs[:8]), form=form), 3.0
+
+
 @pytest.mark.skipif("numba" not in BACKENDS, reason="numba not installed")
 def test_numba_restatement_matches_models():
-    """numba_kernel restates the right side for scalars: it must equal
-    _batch_ode.rates (which calls models.mass_balance) and models.added_mass."""
+    """numba_steps restates the right side for scalars (with per-case constants computed
+    once, and the state entering last): it must equal batch_ode.rates (which calls
+    models.mass_balance), models.added_mass and batch_ode.force_and_slope."""
     from parafill.solve.mass_balance import numba_kernel as nk
+    from parafill.solve.mass_balance import numba_steps as ns
 
     r = np.random.default_rng(5)
+    nodes, weights = np.polynomial.legendre.leggauss(fmb.GAUSS_NODES)
     for form, name in enumerate(fmb.FORMS):
         for _ in range(20):
-            d0, m, rho, tf = r.uniform(0.5, 40), r.uniform(0.5, 5000), r.uniform(0.2, 1.2), 3.0
-            P = np.array([d0, d0 * r.uniform(0.7, 1.5), 0.5 * d0**2, r.uniform(0, 0.3), m, rho,
-                          r.uniform(5, 150), d0**3 / 15, 9.80665, tf])
+            inputs, pr, tf = _one_case(r, form)
+            P = ns.case_vector(form, inputs)
+            P[ns.TF] = tf
+            m, rho, d0 = inputs[4], inputs[5], inputs[0]
             u, y = r.uniform(0, 1), r.uniform(0.1, 2.0, 5) * np.array([m * 50, 10, 5, 3, 1])
-            pr = fmb.Params(*(np.array([x]) for x in P[:8]), form=form)
             want = fmb.rates(pr, np.array([tf]), np.array([u]), y[:, None])[:, 0]
-            np.testing.assert_allclose(nk.rates(form, P, u, *y), want, rtol=1e-12)
+            np.testing.assert_allclose(ns.rates5(form, P, u, *y), want, rtol=1e-11)
+            np.testing.assert_allclose(ns.rates3(form, P, u, *y[:3]), want[:3], rtol=1e-11)
+            np.testing.assert_allclose(ns.rates3_at(form, P, u, tuple(y)),
+                                       [*want[:3], 0.0, 0.0], rtol=1e-11)
             T = u * u
-            np.testing.assert_allclose(nk.added_mass(form, rho, d0, T),
+            np.testing.assert_allclose(ns.added_mass(form, P, T),
                                        am.ADDED_MASS[name](rho, d0, T), rtol=1e-12, atol=1e-300)
-            nodes, weights = np.polynomial.legendre.leggauss(fmb.GAUSS_NODES)
             t_inf, slope = fmb.infinite_mass_fill_time(pr), fmb.terminal_volume_rate(pr)
             np.testing.assert_allclose(
                 nk.fill_time_estimates(P, nodes, weights, 1e5),
                 [t_inf[0], fmb.first_guess(pr, t_inf, slope, 1e5)[0], slope[0]], rtol=1e-12)
             want_fs = fmb.force_and_slope(pr, np.array([tf]), np.array([u]), y[:, None])
-            np.testing.assert_allclose(nk.force_and_slope(form, P, u, y[0]),
-                                       [want_fs[0][0], want_fs[1][0]], rtol=1e-12)
+            np.testing.assert_allclose(ns.force_and_slope(form, P, u, y[0]),
+                                       [want_fs[0][0], want_fs[1][0]], rtol=1e-11)
+
+
+@pytest.mark.skipif("numba" not in BACKENDS, reason="numba not installed")
+def test_numba_steps_match_the_numpy_dop853():
+    """step5 and step3 (the tableau written out, the newest stage rate entering last)
+    against batch_ode.dop853_step (loops over scipy's tableau): the new state and its
+    rates; step3 carries p, V, s as step5 does; the error norm, as err^-2, and the step
+    factor 0.9 err^(-1/8) from its four square roots."""
+    from parafill.solve.mass_balance import numba_kernel as nk
+    from parafill.solve.mass_balance import numba_steps as ns
+
+    r = np.random.default_rng(8)
+    for form in range(3):
+        for _ in range(10):
+            inputs, pr, tf = _one_case(r, form)
+            P = ns.case_vector(form, inputs)
+            P[ns.TF] = tf
+            m = inputs[4]
+            u, h = r.uniform(0.0, 0.7), r.uniform(0.01, 0.3)
+            y = tuple(r.uniform(0.1, 2.0, 5) * np.array([m * 50, 10, 5, 3, 1]))
+            k0 = ns.rates5_at(form, P, u, y)
+            y5, k5, e5, e3 = ns.step5(form, P, u, y, h, k0)
+            want_y, K = batch_ode.dop853_step(pr, np.array([tf]), np.array([u]),
+                                              np.array(y)[:, None], np.array([h]),
+                                              np.array(k0)[:, None])
+            np.testing.assert_allclose(y5, want_y[:, 0], rtol=1e-12)
+            np.testing.assert_allclose(k5, K[12][:, 0], rtol=1e-10)
+            y3, k3, e5_3, e3_3 = ns.step3(form, P, u, y, h, ns.rates3_at(form, P, u, y))
+            np.testing.assert_allclose(y3[:3], y5[:3], rtol=1e-12)
+            assert y3[3:] == (0.0, 0.0) and k3[3:] == (0.0, 0.0)
+            # the error estimates are small differences of the stage rates: rounding in the
+            # restated right side shows there enlarged (floor: 1e-13 of the rates)
+            np.testing.assert_allclose(e5_3, e5, rtol=1e-6,
+                                       atol=1e-13 * np.abs(K[:, :3, 0]).max())
+            e5_np, e3_np = (np.tensordot(w, K[:, :3, 0], axes=1) for w in (batch_ode._E5,
+                                                                              batch_ode._E3))
+            floor = 1e-13 * np.abs(K[:, :3, 0]).max(axis=0)
+            np.testing.assert_allclose(e5, e5_np, rtol=1e-6, atol=floor.max())
+            np.testing.assert_allclose(e3, e3_np, rtol=1e-6, atol=floor.max())
+            rtol = 1e-9
+            atol = (1e-12 * m * inputs[6], 1e-12 * inputs[7], 1e-12 * inputs[0])
+            scale = np.array(atol) + rtol * np.maximum(np.abs(y[:3]), np.abs(y5[:3]))
+            e5n, e3n = np.sum((np.array(e5) / scale) ** 2), np.sum((np.array(e3) / scale) ** 2)
+            err = h * e5n / math.sqrt(3.0 * (e5n + 0.01 * e3n))  # scipy DOP853's norm
+            ratio = ns.inverse_error_squared(e5, e3, h, y, y5, atol, rtol)
+            assert ratio == pytest.approx(err**-2, rel=1e-12)
+            assert nk.step_factor(ratio) == pytest.approx(0.9 * err**-0.125, rel=1e-12)
 
 
 @pytest.mark.skipif("numba" not in BACKENDS, reason="numba not installed")

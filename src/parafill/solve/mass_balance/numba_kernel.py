@@ -21,24 +21,21 @@ from . import batch as fmb
 from . import batch_ode as ode
 from .numba_steps import (
     _JIT,
-    C2,
     CDS,
     CV,
     D0,
-    KD,
-    M,
-    MG,
     N_INPUTS,
     RHO,
     TF,
     VL,
     VMAX,
     G,
+    M,
     added_mass,
     case_vector,
-    inverse_error_squared,
     force_and_slope,
     inflow_factor,
+    inverse_error_squared,
     rates3_at,
     rates5_at,
     step3,
@@ -54,7 +51,7 @@ _FAILED_INTEGRATION = fmb.FAILED_INTEGRATION
 #: step is ~0.03 dx^2 (measured median; 0.12 at the 90th percentile), so it is often the
 #: last trial, where one at trial_rtol with the sensitivities would need another.
 _LITE = 10.0
-__all__ = ["C2", "CDS", "CV", "KD", "case_vector", "solve_all", "solve_numba", "threads"]
+__all__ = ["case_vector", "solve_all", "solve_numba", "threads"]
 
 
 @njit(**_JIT)

@@ -171,7 +171,7 @@ def inverse_error_squared(e5: Any, e3: Any, h: float, y: Any, y_new: Any, atol: 
 
 
 @njit(**_JIT)
-def step5(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, Any]:
+def step5(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, Any, Any, Any]:
     """One DOP853 step of length h from (u, y), k0 = rates5 at (u, y): (y(u + h), the
     rates there, and the 5th- and 3rd-order error estimates of p, V, s (scipy's E5, E3
     weights)). Written out over the nonzero entries of scipy's tableau."""
@@ -326,7 +326,7 @@ def step5(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, 
 
 
 @njit(**_JIT)
-def step3(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, Any]:
+def step3(form: int, P: Any, u: float, y: Any, h: float, k0: Any) -> tuple[Any, Any, Any, Any]:
     """step5 for (p, V, s) only: y, k0 and the two results y(u + h) and its rates are
     5-tuples as in step5, their last two entries (q, W) unused (y, k0) or zero."""
     a = h * _A[1, 0]
