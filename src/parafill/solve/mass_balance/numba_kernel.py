@@ -46,6 +46,12 @@ _KINK_U = math.sqrt(ode.FULL_KINK_T)
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = ode._SAFETY, ode._MIN_FACTOR, ode._MAX_FACTOR
 #: Internal status: a trial integration ran out of steps (reported as 2, no scan tried).
 _FAILED_INTEGRATION = fmb.FAILED_INTEGRATION
+#: Where v(1) is below _SLOW v_L (the payload slowed to near its terminal speed), the
+#: trials near the root run at _SLOW_RTOL rtol: there p(1) keeps only a few per cent of
+#: the momentum and the payload is near its terminal speed, where the relaxation of p
+#: is fast (|dp'/dp| h ~ 1-2 per step) and DOP853's error estimate weaker: at rtol
+#: v(1) was up to 1.8e-6 off (2e5 random cases; docs/performance.md).
+_SLOW, _SLOW_RTOL = 0.05, 0.1
 #: A trial whose trial_rtol is at most this times rtol (its Newton step from the last
 #: trial at most ~3e-3) runs at rtol without sensitivities: Newton's error after such a
 #: step is ~0.03 dx^2 (measured median; 0.12 at the 90th percentile), so it is often the
@@ -172,12 +178,14 @@ def newton(form: int, P: Any, t0: float, lo: float, hi: float, S: Any, slope: fl
     t = t0
     dx_prev = math.inf
     g = 0.0
+    rt_lite = rtol
+    p_slow = _SLOW * P[VL] * (P[M] + added_mass(form, P, 1.0)[0])
     for _ in range(max_newton):
         rt = trial_rtol(dx_prev, rtol, rtol_loose)
         P[TF] = t
         lite = rt <= _LITE * rtol and g > 0.0
         if lite:  # near the root: no sensitivities, at rtol
-            rt = rtol
+            rt = rt_lite
             ok, y, pk = integrate(form, P, rt, max_steps, False)
             if not ok:  # the integration itself failed: a scan would fail the same way
                 return _FAILED_INTEGRATION, t, t, y, pk
@@ -188,6 +196,7 @@ def newton(form: int, P: Any, t0: float, lo: float, hi: float, S: Any, slope: fl
                 return _FAILED_INTEGRATION, t, t, y3, none
             v, w = y5[1], y5[4]
             g = w * t / v if (v > 0.0 and w > 0.0) else 0.0
+            rt_lite = _SLOW_RTOL * rtol if y5[0] < p_slow else rtol
         f = v - vmax
         if abs(f) > 100.0 * rt * vmax:  # the sign of f is sure at this tolerance
             if f < 0.0:
