@@ -7,7 +7,9 @@ Prints, in one run:
   (solve.mass_balance.solve_mass_balance) on --check cases, light payloads under big
   canopies included, and that per-case scipy loop's own cases/s and the speed ratio;
 - the peak memory (ru_maxrss of a fresh process) of streaming --stream cases through
-  fill_time_chunks in chunks of --chunk.
+  fill_time_chunks in chunks of --chunk;
+- the numba kernel's CPU time per case on one thread (time.process_time, median over
+  --repeats), the figure that a shared machine disturbs least, and the load average.
 
 Cases are drawn (seeded) over the whole issue-2 range: D0 0.5-40 m and mass
 0.5-5000 kg log-uniform, L_s/D0 0.7-1.5, C 0-0.3, v_L 5-150 m/s, sigma 0.2-1,
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import resource
 import statistics
 import subprocess
@@ -72,6 +75,24 @@ def rate(cases: dict[str, np.ndarray], backend: str, repeats: int) -> tuple[floa
         fmb.fill_time_many(**cases, backend=backend)
         rates.append(n / (time.perf_counter() - t))
     return statistics.median(rates), rates
+
+
+def cpu_per_case(cases: dict[str, np.ndarray], repeats: int) -> tuple[float, list[float]]:
+    """Median CPU microseconds per case of fill_time_many (numba) on one thread."""
+    import numba
+
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        n = cases["mass"].size
+        times = []
+        for _ in range(repeats):
+            t = time.process_time()
+            fmb.fill_time_many(**cases, backend="numba")
+            times.append((time.process_time() - t) / n * 1e6)
+    finally:
+        numba.set_num_threads(threads)
+    return statistics.median(times), times
 
 
 def check_against_scipy(cases: dict[str, np.ndarray], backend: str) -> float:
@@ -154,7 +175,9 @@ def main(argv: list[str] | None = None) -> None:
     if args.stream_only:
         stream(int(args.stream), int(args.chunk), args.seed, forms, backend)
         return
-    print(f"parafill batch benchmark; forms {forms}; seed {args.seed}")
+    load = " / ".join(f"{x:.2f}" for x in os.getloadavg())
+    print(f"parafill batch benchmark; forms {forms}; seed {args.seed}; load average {load} "
+          f"on {os.cpu_count()} CPUs")
     medians: dict[str, float] = {}
     if backend == "numba":
         from parafill.solve.mass_balance import numba_kernel
@@ -167,6 +190,10 @@ def main(argv: list[str] | None = None) -> None:
         medians["numba"] = med
         print(f"numba: median {med:,.0f} cases/s over {args.repeats} runs of {int(args.n)} "
               f"(min {min(all_rates):,.0f}, max {max(all_rates):,.0f})")
+        us, all_us = cpu_per_case(sample_cases(int(args.n) // 4, args.seed, forms), args.repeats)
+        print(f"numba, one thread: median {us:.2f} us CPU per case over {args.repeats} runs of "
+              f"{int(args.n) // 4} (min {min(all_us):.2f}, max {max(all_us):.2f}), "
+              f"{1e6 / us:,.0f} cases/s per core")
     med, all_rates = rate(sample_cases(int(args.numpy_n), args.seed, forms), "numpy",
                           args.repeats)
     medians["numpy"] = med

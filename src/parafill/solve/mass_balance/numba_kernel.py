@@ -50,8 +50,12 @@ _FAILED_INTEGRATION = fmb.FAILED_INTEGRATION
 #: trials near the root run at _SLOW_RTOL rtol: there p(1) keeps only a few per cent of
 #: the momentum and the payload is near its terminal speed, where the relaxation of p
 #: is fast (|dp'/dp| h ~ 1-2 per step) and DOP853's error estimate weaker: at rtol
-#: v(1) was up to 1.8e-6 off (2e5 random cases; docs/performance.md).
+#: v(1) was up to 1.8e-6 off (2e5 random cases; docs/performance.md). Not for the
+#: 'none' form, which runs at FastSettings.rtol_none = 1e-11 already.
 _SLOW, _SLOW_RTOL = 0.05, 0.1
+#: A trial without sensitivities whose Newton step (with the earlier slope) exceeds
+#: this is followed by one with them, so that a stale slope cannot mislead the search.
+_STALE = 1e-5
 #: A trial whose trial_rtol is at most this times rtol (its Newton step from the last
 #: trial at most ~3e-3) runs at rtol without sensitivities: Newton's error after such a
 #: step is ~0.03 dx^2 (measured median; 0.12 at the 90th percentile), so it is often the
@@ -168,7 +172,11 @@ def newton(form: int, P: Any, t0: float, lo: float, hi: float, S: Any, slope: fl
     only and take the Newton slope g = d ln V / d ln t_f from the last trial with the
     sensitivities (its t_f within ~3e-3 of the root); the error that leaves in the
     step is |dx| times the slope's relative change (~1e-4), so the convergence test
-    |dx| < newton_rtol means the same as with the trial's own slope."""
+    |dx| < newton_rtol means the same as with the trial's own slope. Not for the
+    'none' form (stiff for light payloads: there the sensitivities of a loose trial are
+    too poor a slope, and 7 of 3000 random cases converged up to 4.5e-3 off): its
+    trials all carry them and the search ends on a trial at rtol, as in the numpy
+    backend."""
     rtol, rtol_loose, newton_rtol, t_max = S[0], S[1], S[2], S[3]
     max_newton, max_steps = int(S[4]), int(S[5])
     vmax = P[VMAX]
@@ -183,20 +191,19 @@ def newton(form: int, P: Any, t0: float, lo: float, hi: float, S: Any, slope: fl
     for _ in range(max_newton):
         rt = trial_rtol(dx_prev, rtol, rtol_loose)
         P[TF] = t
-        lite = rt <= _LITE * rtol and g > 0.0
+        lite = rt <= _LITE * rtol and g > 0.0 and form != 2
         if lite:  # near the root: no sensitivities, at rtol
             rt = rt_lite
-            ok, y, pk = integrate(form, P, rt, max_steps, False)
-            if not ok:  # the integration itself failed: a scan would fail the same way
-                return _FAILED_INTEGRATION, t, t, y, pk
-            v, w = y[1], g * y[1] / t
+        ok, y, pk = integrate(form, P, rt, max_steps, not lite)
+        if not ok:  # the integration itself failed: a scan would fail the same way
+            return _FAILED_INTEGRATION, t, t, y, pk
+        v = y[1]
+        if lite:
+            w = g * v / t
         else:
-            ok, y5, _ = integrate(form, P, rt, max_steps, True)
-            if not ok:
-                return _FAILED_INTEGRATION, t, t, y3, none
-            v, w = y5[1], y5[4]
+            w = y[4]
             g = w * t / v if (v > 0.0 and w > 0.0) else 0.0
-            rt_lite = _SLOW_RTOL * rtol if y5[0] < p_slow else rtol
+            rt_lite = _SLOW_RTOL * rtol if (y[0] < p_slow and form != 2) else rtol
         f = v - vmax
         if abs(f) > 100.0 * rt * vmax:  # the sign of f is sure at this tolerance
             if f < 0.0:
@@ -208,8 +215,10 @@ def newton(form: int, P: Any, t0: float, lo: float, hi: float, S: Any, slope: fl
         good = v > 0.0 and w > 0.0
         dx = -math.log(v / vmax) * v / (w * t) if good else (1.4 if f < 0.0 else -1.4)
         t_new, exact = _next_trial(t, dx, lo, hi, t_max)
-        if lite and good and exact and abs(t_new / t - 1.0) < newton_rtol:
+        if good and exact and rt <= rt_lite and abs(t_new / t - 1.0) < newton_rtol:
             return 0, t_new, t, y, pk
+        if lite and abs(dx) > _STALE:  # far from the predicted root: refresh the slope
+            g = 0.0
         if f < 0.0 and w < 0.0 and slope <= 0.0:  # longer fills hold less air: scan
             return 2, t, t, y3, none
         dx_prev = math.log(t_new / t)
