@@ -385,3 +385,40 @@ def test_two_hump_peak_force_matches_the_one_case_solver(backend: str, rtol: flo
     assert out["status"][0] == fmb.STATUS_OK
     np.testing.assert_allclose(out["peak_force_N"][0], one.peak_force_N, rtol=1e-6)
     assert out["peak_force_time_s"][0] < 0.1 * one.fill_time_s  # the early hump
+
+
+#: Light payloads under big canopies with added_mass = 'none' (rho D0^3 / m ~ 1.7e3,
+#: stiff): taking Newton's slope from an earlier, loose trial here ended the search up
+#: to 4.5e-3 off in the fill time (7 of 3000 random 'none' cases), so the compiled
+#: kernel keeps the sensitivities in every trial of this form.
+STIFF_NONE_CASES = [
+    (38.682336309, 31.267239124, 869.976370801, 0.233807885, 32.323640277, 0.985804715,
+     108.085267609, 4244.34240142),
+    (32.089734517, 28.223669251, 524.24934838, 0.293875403, 22.870825542, 1.178566337,
+     97.813108989, 2379.26739829),
+]
+
+
+@pytest.mark.skipif("numba" not in BACKENDS, reason="numba not installed")
+@pytest.mark.parametrize("case", STIFF_NONE_CASES, ids=["a", "b"])
+def test_stiff_none_cases_match_the_one_case_solver(case: tuple) -> None:
+    one = solve_mass_balance(MassBalanceProblem(*case, "none"))
+    out = fmb.fill_time_many(*case[:7], case[7], "none", backend="numba")
+    assert out["status"][0] == fmb.STATUS_OK
+    for key in ("fill_time_s", "fill_distance_m", "velocity_at_full_inflation_m_s",
+                "peak_force_N"):
+        np.testing.assert_allclose(out[key][0], getattr(one, key), rtol=1e-6, err_msg=key)
+
+
+@pytest.mark.skipif("numba" not in BACKENDS, reason="numba not installed")
+def test_slow_payloads_velocity_at_full_inflation_matches_the_one_case_solver() -> None:
+    """Where the payload ends the fill at a few per cent of v_L, the compiled kernel's
+    last trials run at rtol/10 (at rtol, v(1) came out up to 1.8e-6 off on 2e5 random
+    cases; this case, from that run, was the worst)."""
+    case = (35.8081207407, 50.4414696037, 888.574417637, 0.17617359003, 776.835828741,
+            1.01011992674, 144.762098764, 2651.63531085)
+    one = solve_mass_balance(MassBalanceProblem(*case))
+    out = fmb.fill_time_many(*case, backend="numba")
+    assert out["velocity_at_full_inflation_m_s"][0] < 0.05 * case[6]
+    np.testing.assert_allclose(out["velocity_at_full_inflation_m_s"][0],
+                               one.velocity_at_full_inflation_m_s, rtol=2e-7)
