@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.special import betainc
 
 FloatOrArray = NDArray[np.float64] | float
 
@@ -145,6 +144,8 @@ def fill_distance_ratio(ballistic: ArrayLike, growth_exponent: ArrayLike) -> Flo
     >>> round(float(fill_distance_ratio(0.5, 1.0)), 6)    # c = 1: arctan(1) = pi/4
     0.785398
     """
+    from scipy.special import betainc  # here, not at import: scipy.special costs ~0.3 s
+
     a = np.asarray(ballistic, dtype=float)
     j = np.asarray(growth_exponent, dtype=float)
     p = j + 1.0
