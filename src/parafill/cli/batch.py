@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -90,6 +92,47 @@ def batch_cmd(
     in bounded memory; otherwise it is held in memory. Everything is checked before
     any work (input readable and its columns known, output writable and not the input,
     the scheduler reachable); the output appears only when complete."""
+    with _collector_for_a_run() as settled:
+        _batch(cases_file, output, method, workers, scheduler, chunk_size, settled)
+
+
+@contextmanager
+def _collector_for_a_run() -> Iterator[Callable[[], None]]:
+    """Python's cyclic garbage collector, tuned for one long run in this process.
+
+    A batch run imports pandas, pyarrow, numba and the kernels (about a million objects
+    that live as long as the process) and then allocates many short-lived ones. Every
+    full collection walks all of them, and so does the interpreter's exit: about 1.5 s
+    of CPU on 300,000 rows, and 0.3 s even on ten. So: the collector is paused while the
+    modules load; ``settled()`` (called once they have, e.g. after the first block)
+    freezes what exists (:func:`gc.freeze`: never walked again, freed by reference
+    counting as usual) and resumes collecting; at the end the heap is frozen again, so
+    the exit does not walk it. Memory stays bounded: the collector runs throughout the
+    rows; only objects alive at the freeze (modules, caches) are skipped."""
+    import gc
+
+    was_enabled = gc.isenabled()
+    done = False
+
+    def settled() -> None:
+        nonlocal done
+        if not done:
+            done = True
+            gc.freeze()
+            if was_enabled:
+                gc.enable()
+
+    gc.disable()
+    try:
+        yield settled
+    finally:
+        gc.freeze()
+        if was_enabled:
+            gc.enable()
+
+
+def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: int | None,
+           scheduler: str | None, chunk_size: int | None, settled: Callable[[], None]) -> None:
     import pandas as pd
 
     from ..io.tables import (
@@ -116,7 +159,8 @@ def batch_cmd(
     workers = _parallel(workers, scheduler, console)
     if table_format(output, "-o") != "parquet" and streamable(names):
         size = chunk_size or default_chunk_size(names)
-        rows, failed, backend = _stream(cases_file, output, names, size, workers, scheduler)
+        rows, failed, backend = _stream(cases_file, output, names, size, workers, scheduler,
+                                        settled)
         note = f", [red]{failed} with an error (see the 'error' column)[/red]" if failed else ""
         console.print(f"{rows} cases -> {user_text(output)}{note}{_backend_note(backend)}")
         return
@@ -124,6 +168,7 @@ def batch_cmd(
         from ..many.distributed import connect
 
         connect(scheduler).close()  # reachable, with workers, before reading everything
+    settled()
     table = run_batch(read_table(cases_file), names, workers=workers, scheduler=scheduler,
                       chunk_size=chunk_size, progress=True)
     write_table(table, output, [cases_file])
@@ -131,9 +176,11 @@ def batch_cmd(
 
 
 def _stream(cases_file: Path, output: Path, methods: tuple[str, ...], chunk_size: int,
-            workers: int | None, scheduler: str | None) -> tuple[int, int, str | None]:
+            workers: int | None, scheduler: str | None,
+            settled: Callable[[], None] = lambda: None) -> tuple[int, int, str | None]:
     """Read, run and write block by block into a temporary file renamed onto ``output``
-    at the end; (rows, rows with an error, kernel backends)."""
+    at the end; (rows, rows with an error, kernel backends). ``settled`` is called once
+    the first block is done (every module the run needs is loaded by then)."""
     from ..io.tables import iter_table_blocks, prefetch, table_writer
     from ..many.batch import BACKEND_ATTR, iter_batch
 
@@ -144,6 +191,7 @@ def _stream(cases_file: Path, output: Path, methods: tuple[str, ...], chunk_size
     backends: set[str] = set()
     with table_writer(output, [cases_file]) as append:
         for table in results:
+            settled()
             append(table)
             rows += len(table)
             failed += int(table["error"].notna().sum())
