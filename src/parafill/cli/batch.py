@@ -27,7 +27,8 @@ SchedulerOption = Annotated[
     typer.Option("--scheduler", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786."),
 ]
 ChunkOption = Annotated[int | None, typer.Option(
-    "--chunk-size", help="Rows per task (default: 5000, or 50 with a per-row method).", min=1)]
+    "--chunk-size", help="Rows per task (default: 20000, or 50 with a per-row method).",
+    min=1)]
 PlotOption = Annotated[Path | None, typer.Option("--plot", help="Directory for PNG figures.")]
 
 

@@ -148,7 +148,7 @@ def _parse_numeric(column: pd.Series, spec: FieldSpec,
     from ..io.units import to_si
 
     if pd.api.types.is_numeric_dtype(column) and not pd.api.types.is_bool_dtype(column):
-        return np.array(column.to_numpy(dtype=float, na_value=np.nan))  # a writable copy
+        return column.to_numpy(dtype=float, na_value=np.nan, copy=True)  # a writable copy
     values = np.array(pd.to_numeric(column, errors="coerce").to_numpy(dtype=float,
                                                                        na_value=np.nan))
     present = column.notna().to_numpy()
@@ -164,13 +164,19 @@ def _is_none(arr: NDArray[np.object_]) -> NDArray[np.bool_]:
     return np.asarray(pd.isna(arr), dtype=bool)
 
 
-def _parse_text(column: pd.Series | None, n: int) -> NDArray[np.object_]:
+def _parse_text(column: pd.Series | None, n: int) -> tuple[NDArray[np.object_],
+                                                            NDArray[np.bool_]]:
+    """(the cells as str, None where not given; where a cell is given)."""
     out = np.full(n, None, dtype=object)
-    if column is not None:
-        present = column.notna().to_numpy()
-        # text keys: a CSV reader may have typed a column of names such as 1, 2 as numbers
-        out[present] = [str(x) for x in column.to_numpy(dtype=object)[present]]
-    return out
+    if column is None:
+        return out, np.zeros(n, dtype=bool)
+    present = column.notna().to_numpy()
+    values = column.to_numpy(dtype=object)[present]
+    if isinstance(column.dtype, pd.StringDtype):  # str already: no conversion to make
+        out[present] = values
+    else:  # a CSV reader may have typed a column of names such as 1, 2 as numbers
+        out[present] = [str(x) for x in values]
+    return out, present
 
 
 def parse_chunk(frame: pd.DataFrame, row_errors: Mapping[int, str] | None = None) -> Chunk:
@@ -186,52 +192,73 @@ def parse_chunk(frame: pd.DataFrame, row_errors: Mapping[int, str] | None = None
         col = by_path.get(path)
         chunk.values[path] = (np.full(n, np.nan) if col is None
                               else _parse_numeric(frame[col], FIELDS[path], chunk.errors))
+    given: dict[str, NDArray[np.bool_]] = {}
     for path in TEXT_FIELDS:
         col = by_path.get(path)
-        raw = _parse_text(None if col is None else frame[col], n)
+        raw, given[path] = _parse_text(None if col is None else frame[col], n)
         chunk.raw_text[path] = raw
         default = text_default(path)
-        chunk.text[path] = np.where(_is_none(raw), default, raw)
-    _validate(chunk)
+        chunk.text[path] = (np.where(given[path], raw, default) if col is not None
+                            else np.full(n, default, dtype=object))
+    _validate(chunk, {path for path in NUMERIC_PATHS if path in by_path}, given)
     return chunk
 
 
-def _flag_rows(chunk: Chunk) -> NDArray[np.bool_]:
-    """Rows a vectorised check finds invalid (ranges, one density, text choices)."""
+def _flag_rows(chunk: Chunk, columns: set[str],
+               text_given: Mapping[str, NDArray[np.bool_]]) -> NDArray[np.bool_]:
+    """Rows a vectorised check finds invalid (ranges, one density, text choices).
+    ``columns``: the numeric keys the frame has a column for (the others are not given
+    on any row: bad only if required); ``text_given``: per text key, the rows that give
+    it (the others hold the key's default)."""
     flagged = ~chunk.ok()
     for path in NUMERIC_PATHS:
-        flagged |= out_of_range(path, chunk.values[path])
+        if path in columns:
+            flagged |= out_of_range(path, chunk.values[path])
+        elif field_bounds(path)[1]:  # required, and no column for it
+            flagged[:] = True
     # Deployment: exactly one of density_ratio and altitude (inputs.Deployment._one_density)
     flagged |= chunk.given("deployment.density_ratio") == chunk.given("deployment.altitude")
     for path, arr in chunk.text.items():
         choices = text_choices(path)
+        given = text_given[path]
+        default = text_default(path)
         if choices is not None:
-            flagged |= ~pd.Series(arr, dtype=object).isin(choices).to_numpy()
-        elif not _is_none(arr).all():
-            flagged |= np.array([x is not None and not isinstance(x, str) for x in arr],
-                                dtype=bool)
+            if given.any():
+                flagged |= ~pd.Series(arr, dtype=object).isin(choices).to_numpy()
+            elif default not in choices:
+                flagged[:] = True
+        elif default is not None and not isinstance(default, str):
+            flagged |= ~given  # a given cell is str (_parse_text); the others the default
     return flagged
 
 
-def _validate(chunk: Chunk) -> None:
+def _validate(chunk: Chunk, columns: set[str] | None = None,
+              text_given: Mapping[str, NDArray[np.bool_]] | None = None) -> None:
     """Flag rows by masks; fill the catalogue's values into rows naming a known canopy
     type (vectorised, :func:`_fill_from_catalogue`); build Cases only for flagged rows
     and rows whose type is unknown or whose filled values are out of range (for the
-    exact message)."""
-    flagged = _flag_rows(chunk)
+    exact message). ``columns``, ``text_given``: as :func:`_flag_rows` (default: from
+    the chunk's values)."""
+    if columns is None:
+        columns = {p for p in NUMERIC_PATHS if chunk.given(p).any()}
+    if text_given is None:
+        text_given = {p: ~_is_none(raw) for p, raw in chunk.raw_text.items()}
+    flagged = _flag_rows(chunk, columns, text_given)
     # a row giving C_D0 goes through its Case, which derives the drag area
     coefficient = chunk.given("canopy.drag_coefficient")
     flagged |= coefficient
     types = chunk.raw_text["canopy.type"]
-    typed = ~_is_none(types)
+    typed = text_given["canopy.type"]
     if typed.any():
         from ..catalogue import type_keys
 
-        known = typed & pd.Series(types, dtype=object).isin(type_keys()).to_numpy()
+        codes, names = pd.factorize(types)  # one hash pass; None is code -1
+        known = typed & np.append(np.isin(np.asarray(names, dtype=object),
+                                          list(type_keys())), False)[codes]
         filled = known & ~flagged & chunk.ok()
-        _fill_from_catalogue(chunk, filled)
-        for path in NUMERIC_PATHS:  # a filled value outside its range: the Case says so
-            flagged |= filled & out_of_range(path, chunk.values[path])
+        _fill_from_catalogue(chunk, filled, codes, names)
+        for path in chunk.from_catalogue:  # a filled value outside its range: the Case
+            flagged |= filled & out_of_range(path, chunk.values[path])  # says so
         flagged |= typed & ~known
     for i in np.flatnonzero(flagged & chunk.ok()):
         try:
@@ -249,20 +276,21 @@ CATALOGUE_KEYS = ("drag_area", "suspension_line_length", "fill_constant",
                   "opening_force_coefficient", "growth_exponent")
 
 
-def _fill_from_catalogue(chunk: Chunk, rows: NDArray[np.bool_]) -> None:
+def _fill_from_catalogue(chunk: Chunk, rows: NDArray[np.bool_], codes: NDArray[np.intp],
+                         names: Any) -> None:
     """parafill.catalogue.fill_from_catalogue on whole arrays: for the ``rows`` naming a
     catalogue type, each key of CATALOGUE_KEYS the row left out gets the entry's value
     (drag area C_D0 pi/4 D0^2 by CanopyType.drag_area, line length ratio x D0, the
-    published constants; a constant the entry lacks stays not given)."""
+    published constants; a constant the entry lacks stays not given). ``codes``,
+    ``names``: the rows' types factorised (:func:`pandas.factorize`)."""
     from ..catalogue import lookup
 
     if not rows.any():
         return
-    types = chunk.raw_text["canopy.type"]
     d0 = chunk.values["canopy.nominal_diameter"]
-    for key in np.unique(types[rows].astype(str)):
-        entry = lookup(str(key))
-        at = np.flatnonzero(rows & (types == key))
+    for code in np.unique(codes[rows]).tolist():
+        entry = lookup(str(names[code]))
+        at = np.flatnonzero(rows & (codes == code))
         offer: dict[str, Any] = {
             "drag_area": entry.drag_area(d0[at]),  # type: ignore[arg-type]
             "suspension_line_length": entry.line_length_ratio * d0[at],
