@@ -1,0 +1,135 @@
+"""The plumbing of a streamed ``parafill batch``: the text columns parsed the same
+whatever type the reader gave them, a key with no column, a writer that fails mid-run,
+the garbage collector paused and restored, the documented default chunk size."""
+
+from __future__ import annotations
+
+import gc
+
+import numpy as np
+import pandas as pd
+import pytest
+from test_batch import random_cases  # tests/ is on sys.path under pytest
+from typer.testing import CliRunner
+
+from parafill.cli import app
+from parafill.cli.batch import _collector_for_a_run
+from parafill.errors import InputError, ParafillError
+from parafill.io import tables
+from parafill.io.case_file import case_from_dict
+from parafill.many.batch import DEFAULT_CHUNK_SIZE
+from parafill.many.batch_input import Chunk, parse_chunk
+
+
+def _typed_frame() -> pd.DataFrame:
+    frame = random_cases(12, seed=21).drop(columns=["drag_area_m2",
+                                                    "suspension_line_length_m"])
+    frame["canopy_type"] = ["ringslot", "conical", None, "no-such-canopy", "ringslot",
+                            "flat-circular", None, "hemispherical", "conical", "1",
+                            "ringslot", "conical"]
+    return frame
+
+
+def _same_chunk(a: Chunk, b: Chunk) -> None:
+    assert dict(a.errors) == dict(b.errors)
+    assert a.values.keys() == b.values.keys()
+    for path in a.values:
+        np.testing.assert_array_equal(a.values[path], b.values[path], err_msg=path)
+    for path in a.text:
+        assert a.text[path].tolist() == b.text[path].tolist(), path
+        assert a.raw_text[path].tolist() == b.raw_text[path].tolist(), path
+    assert a.from_catalogue.keys() == b.from_catalogue.keys()
+    for path in a.from_catalogue:
+        np.testing.assert_array_equal(a.from_catalogue[path], b.from_catalogue[path])
+
+
+def test_text_columns_parse_the_same_as_str_or_object():
+    """A text column read as pandas' str dtype (pyarrow) or as Python objects gives the
+    same chunk: the catalogue fill, the unknown type and the rows with no type."""
+    as_str = _typed_frame().astype({"canopy_type": "str", "added_mass": "str"})
+    as_object = _typed_frame().astype({"canopy_type": object, "added_mass": object})
+    assert isinstance(as_str["canopy_type"].dtype, pd.StringDtype)
+    assert as_object["canopy_type"].dtype == object
+    chunk = parse_chunk(as_str)
+    _same_chunk(chunk, parse_chunk(as_object))
+    assert "unknown canopy type" in chunk.errors[3][0]
+    assert "unknown canopy type" in chunk.errors[9][0]  # "1" is a name, not a number
+    filled = chunk.from_catalogue["canopy.drag_area"]
+    assert filled.tolist() == [isinstance(t, str) and t not in ("no-such-canopy", "1")
+                               for t in _typed_frame()["canopy_type"]]
+
+
+def test_a_text_column_the_reader_typed_as_numbers_is_read_as_text():
+    """added_mass given as 1, 2 (a CSV reader makes that an integer column): each row's
+    message is its Case's, for the text '1' or '2'."""
+    frame = random_cases(4, seed=22)
+    frame["added_mass"] = [1, 2, 1, 2]
+    chunk = parse_chunk(frame)
+    for i in range(4):
+        with pytest.raises(ParafillError) as exc:
+            case_from_dict(chunk.row_dict(i))
+        assert chunk.raw_text["model.added_mass"][i] == str(frame["added_mass"][i])
+        assert chunk.errors[i] == [str(exc.value)]
+
+
+def test_a_required_key_with_no_column_is_every_rows_error():
+    frame = random_cases(5, seed=23).drop(columns=["velocity_m_s"])
+    chunk = parse_chunk(frame)
+    for i in range(5):
+        assert len(chunk.errors[i]) == 1 and "deployment.velocity" in chunk.errors[i][0]
+    assert not chunk.ok().any()
+
+
+def test_a_writer_failure_mid_stream_leaves_the_old_file(tmp_path, monkeypatch):
+    """The writing runs on its own thread, behind the computation: an error there (a
+    full disk) surfaces as one InputError, the old output stays and no part file is
+    left."""
+    src, out = tmp_path / "cases.csv", tmp_path / "out.csv"
+    random_cases(40, seed=24).to_csv(src, index=False)
+    out.write_text("old results\n")
+    real = tables._append
+    calls = {"n": 0}
+
+    def failing(frame, stream, fmt, header):
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise OSError(28, "No space left on device")
+        return real(frame, stream, fmt, header)
+
+    monkeypatch.setattr(tables, "_append", failing)
+    result = CliRunner().invoke(app, ["batch", str(src), "-o", str(out), "-m",
+                                      "three_stage", "--chunk-size", "5"])
+    assert calls["n"] >= 3 and result.exit_code != 0
+    assert isinstance(result.exception, InputError)
+    assert "No space left on device" in str(result.exception)
+    assert out.read_text() == "old results\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cases.csv", "out.csv"]
+
+
+def test_the_collector_is_paused_until_settled_and_restored():
+    assert gc.isenabled()
+    with _collector_for_a_run() as settled:
+        assert not gc.isenabled()
+        settled()
+        assert gc.isenabled() and gc.get_freeze_count() > 0
+        settled()  # once only
+        assert gc.isenabled()
+    assert gc.isenabled()
+    with pytest.raises(KeyboardInterrupt), _collector_for_a_run():
+        assert not gc.isenabled()
+        raise KeyboardInterrupt
+    assert gc.isenabled()
+    gc.disable()  # a caller that had it off gets it back off
+    try:
+        with _collector_for_a_run() as settled:
+            settled()
+            assert not gc.isenabled()
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
+
+
+def test_the_help_gives_the_default_chunk_size():
+    result = CliRunner().invoke(app, ["batch", "--help"])
+    assert result.exit_code == 0
+    assert f"default: {DEFAULT_CHUNK_SIZE}" in " ".join(result.output.split())
