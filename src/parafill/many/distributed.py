@@ -33,6 +33,9 @@ ChunkFn = Callable[[pd.DataFrame], pd.DataFrame]
 
 #: Seconds a run may take before the progress bar appears.
 PROGRESS_AFTER_S: float = 1.0
+#: Redraws of the progress bar a second (rich's default, 10, costs about 2 % of a CPU
+#: on a terminal, on a thread that competes with the run for the interpreter).
+REFRESH_PER_S: float = 4.0
 #: Chunks sent ahead per worker (process or Dask thread): enough to keep them busy,
 #: few enough to keep a stream's memory bounded.
 IN_FLIGHT_PER_WORKER: int = 3
@@ -158,7 +161,8 @@ class LazyProgress:
             from rich.console import Console
             from rich.progress import Progress
 
-            self._bar = Progress(console=Console(stderr=True))
+            self._bar = Progress(console=Console(stderr=True),
+                                 refresh_per_second=REFRESH_PER_S)
             self._task = self._bar.add_task(self.description, total=self.total,
                                             completed=self.done)
             self._bar.start()
