@@ -147,6 +147,7 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
         check_columns,
         check_methods,
         default_chunk_size,
+        kernel_backend,
         run_batch,
         streamable,
     )
@@ -169,8 +170,10 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
         from ..many.distributed import connect
 
         connect(scheduler).close()  # reachable, with workers, before reading everything
+    cases = read_table(cases_file)
+    kernel_backend()  # imports numba and the kernels, as the first chunk would
     settled()
-    table = run_batch(read_table(cases_file), names, workers=workers, scheduler=scheduler,
+    table = run_batch(cases, names, workers=workers, scheduler=scheduler,
                       chunk_size=chunk_size, progress=True)
     write_table(table, output, [cases_file])
     _summary(table, console, f"cases -> {output}")
