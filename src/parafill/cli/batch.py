@@ -101,15 +101,19 @@ def batch_cmd(
 def _collector_for_a_run() -> Iterator[Callable[[], None]]:
     """Python's cyclic garbage collector, tuned for one long run in this process.
 
-    A batch run imports pandas, pyarrow, numba and the kernels (about a million objects
-    that live as long as the process) and then allocates many short-lived ones. Every
+    A batch run imports pandas, pyarrow, numba and the kernels (some 260,000 objects the
+    collector tracks, that live as long as the process) and then allocates many
+    short-lived ones. Every
     full collection walks all of them, and so does the interpreter's exit: about 1.5 s
     of CPU on 300,000 rows, and 0.3 s even on ten. So: the collector is paused while the
     modules load; ``settled()`` (called once they have, e.g. after the first block)
     freezes what exists (:func:`gc.freeze`: never walked again, freed by reference
     counting as usual) and resumes collecting; at the end the heap is frozen again, so
     the exit does not walk it. Memory stays bounded: the collector runs throughout the
-    rows; only objects alive at the freeze (modules, caches) are skipped."""
+    rows; only objects alive at the freeze (modules, caches) are skipped. Called in a
+    longer-lived process (a test, Python code calling the command), what is alive at
+    the end stays frozen: a reference cycle among those objects is then not collected
+    until :func:`gc.unfreeze`."""
     import gc
 
     was_enabled = gc.isenabled()
