@@ -106,6 +106,33 @@ def test_a_writer_failure_mid_stream_leaves_the_old_file(tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cases.csv", "out.csv"]
 
 
+def test_a_reader_failure_mid_stream_leaves_the_old_file(tmp_path, monkeypatch):
+    """The reading runs ahead on its own thread: bytes that are not UTF-8 in a later
+    block stop the run with the reader's one-line error, after earlier blocks were
+    solved and written to the part file; the old output stays, no part file is left."""
+    src, out = tmp_path / "cases.csv", tmp_path / "out.csv"
+    random_cases(40, seed=25).to_csv(src, index=False)
+    lines = src.read_bytes().splitlines(keepends=True)
+    lines[30] = lines[30].replace(b",", b",\xff\xfe", 1)
+    src.write_bytes(b"".join(lines))
+    out.write_text("old results\n")
+    real = tables._append
+    written: list[int] = []
+
+    def counted(frame, stream, fmt, header):
+        written.append(len(frame))
+        return real(frame, stream, fmt, header)
+
+    monkeypatch.setattr(tables, "_append", counted)
+    result = CliRunner().invoke(app, ["batch", str(src), "-o", str(out), "-m",
+                                      "three_stage", "--chunk-size", "5"])
+    assert isinstance(result.exception, InputError), result.output
+    assert "UTF-8" in str(result.exception)
+    assert written  # blocks before the bad one had gone to the part file
+    assert out.read_text() == "old results\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cases.csv", "out.csv"]
+
+
 def test_the_collector_is_paused_until_settled_and_restored():
     assert gc.isenabled()
     with _collector_for_a_run() as settled:
