@@ -14,8 +14,8 @@ one run, as medians over --repeats:
   with other work the wall time moves with the load, the CPU time much less;
 - the CPU time of each phase of a run (``--phases``, on by default), in a fresh
   process with one kernel thread, the phases one after another rather than
-  overlapped: start-up (interpreter and imports), reading the CSV, importing the
-  kernels' modules (numba), their first call (numba loading the cached machine
+  overlapped: start-up (interpreter and imports), importing the kernels' modules
+  (numba), reading the CSV, the kernels' first call (numba loading the cached machine
   code), parsing and validating the rows, the kernels, the rest of the methods
   (their array code and warnings), writing the CSV; and the process's exit. Their
   sum is about the CLI's CPU time (the CLI overlaps reading and writing with the
@@ -127,17 +127,17 @@ def _phases_child(path: str, methods: list[str], chunk_size: int | None) -> None
     out["start-up"] += cpu() - t
     size = chunk_size or many_batch.default_chunk_size(names)
     t = cpu()
+    many_batch.kernel_backend()  # imports numba and the mass-balance kernel's module
+    if settled is not None:  # the command resumes the collector here
+        settled()
+    out["kernel modules' import"] = cpu() - t
+    t = cpu()
     cli_batch._count_rows(Path(path))
     blocks = list(tables.iter_table_blocks(path, size))
     out["read CSV"] = cpu() - t
     t = cpu()
-    many_batch.kernel_backend()  # imports numba and the mass-balance kernel's module
-    out["kernel modules' import"] = cpu() - t
-    t = cpu()
     many_batch.run_chunk(blocks[0].iloc[:8], names)  # numba loads the kernels' machine
-    if settled is not None:  # code from its cache (and imports the trajectory kernel)
-        settled()
-    out["kernels' first call"] = cpu() - t
+    out["kernels' first call"] = cpu() - t  # code (and the trajectory kernel's module)
     kernel_cpu = [0.0]
     for module_name, attr in KERNELS:  # the kernels that ran, their time kept apart
         module = sys.modules.get(module_name)

@@ -156,6 +156,31 @@ def test_the_collector_is_paused_until_settled_and_restored():
         gc.enable()
 
 
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])  # streamed, and in memory
+def test_no_row_is_parsed_with_the_collector_paused(tmp_path, monkeypatch, suffix):
+    """The collector is paused only while the modules load: a row's garbage (the
+    reference cycles of a failed validation) is collected, never frozen."""
+    from parafill.many import batch as many_batch
+
+    src = tmp_path / "cases.csv"
+    frame = random_cases(12, seed=26)
+    frame.loc[3, "mass_kg"] = -1.0
+    frame.to_csv(src, index=False)
+    real = many_batch.parse_chunk
+    states: list[bool] = []
+
+    def watched(*args, **kwargs):
+        states.append(gc.isenabled())
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(many_batch, "parse_chunk", watched)
+    result = CliRunner().invoke(app, ["batch", str(src), "-o", str(tmp_path / f"o{suffix}"),
+                                      "-m", "mass_balance", "--chunk-size", "5"])
+    assert result.exit_code == 0, result.output
+    assert states and all(states)
+    assert gc.isenabled()
+
+
 def test_the_help_gives_the_default_chunk_size():
     result = CliRunner().invoke(app, ["batch", "--help"])
     assert result.exit_code == 0

@@ -106,11 +106,12 @@ def _collector_for_a_run() -> Iterator[Callable[[], None]]:
     short-lived ones. Every
     full collection walks all of them, and so does the interpreter's exit: about 1.5 s
     of CPU on 300,000 rows, and 0.3 s even on ten. So: the collector is paused while the
-    modules load; ``settled()`` (called once they have, e.g. after the first block)
-    freezes what exists (:func:`gc.freeze`: never walked again, freed by reference
-    counting as usual) and resumes collecting; at the end the heap is frozen again, so
-    the exit does not walk it. Memory stays bounded: the collector runs throughout the
-    rows; only objects alive at the freeze (modules, caches) are skipped. Called in a
+    modules load; ``settled()`` (called once they have, before the first row is
+    parsed) freezes what exists (:func:`gc.freeze`: never walked again, freed by
+    reference counting as usual) and resumes collecting; at the end the heap is frozen
+    again, so the exit does not walk it. Memory stays bounded: the collector runs
+    throughout the rows (a row's garbage, e.g. the reference cycles of a failed
+    validation, is never frozen); only objects alive at the freeze are skipped. Called in a
     longer-lived process (a test, Python code calling the command), what is alive at
     the end stays frozen: a reference cycle among those objects is then not collected
     until :func:`gc.unfreeze`."""
@@ -163,10 +164,12 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
     check_columns(pd.DataFrame(columns=read_header(cases_file)))
     check_table_output(output, [cases_file])
     workers = _parallel(workers, scheduler, console)
+    if workers is None and scheduler is None:  # the chunks run here: load what they need
+        kernel_backend()  # (numba and the mass-balance kernel) before the collector resumes
     if table_format(output, "-o") != "parquet" and streamable(names):
         size = chunk_size or default_chunk_size(names)
-        rows, failed, backend = _stream(cases_file, output, names, size, workers, scheduler,
-                                        settled)
+        settled()
+        rows, failed, backend = _stream(cases_file, output, names, size, workers, scheduler)
         note = f", [red]{failed} with an error (see the 'error' column)[/red]" if failed else ""
         console.print(f"{rows} cases -> {user_text(output)}{note}{_backend_note(backend)}")
         return
@@ -175,7 +178,6 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
 
         connect(scheduler).close()  # reachable, with workers, before reading everything
     cases = read_table(cases_file)
-    kernel_backend()  # imports numba and the kernels, as the first chunk would
     settled()
     table = run_batch(cases, names, workers=workers, scheduler=scheduler,
                       chunk_size=chunk_size, progress=True)
@@ -184,11 +186,9 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
 
 
 def _stream(cases_file: Path, output: Path, methods: tuple[str, ...], chunk_size: int,
-            workers: int | None, scheduler: str | None,
-            settled: Callable[[], None] = lambda: None) -> tuple[int, int, str | None]:
+            workers: int | None, scheduler: str | None) -> tuple[int, int, str | None]:
     """Read, run and write block by block into a temporary file renamed onto ``output``
-    at the end; (rows, rows with an error, kernel backends). ``settled`` is called once
-    the first block is done (every module the run needs is loaded by then)."""
+    at the end; (rows, rows with an error, kernel backends)."""
     from ..io.tables import iter_table_blocks, prefetch, table_writer
     from ..many.batch import BACKEND_ATTR, iter_batch
 
@@ -199,7 +199,6 @@ def _stream(cases_file: Path, output: Path, methods: tuple[str, ...], chunk_size
     backends: set[str] = set()
     with table_writer(output, [cases_file]) as append:
         for table in results:
-            settled()
             append(table)
             rows += len(table)
             failed += int(table["error"].notna().sum())
