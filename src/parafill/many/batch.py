@@ -50,7 +50,7 @@ from .batch_input import Chunk, FloatArray, _field_info, parse_chunk
 #: Rows per chunk when every method runs on arrays. Chunks are the unit of work for
 #: progress, worker processes and Dask tasks; a local and a distributed run use the
 #: same chunks (they depend on the rows, the methods and chunk_size only). 20,000 rows
-#: cost less CPU a row than 5,000, in a few MB more (docs/performance.md).
+#: cost less CPU a row than 5,000, for up to ~100 MB more memory (docs/performance.md).
 DEFAULT_CHUNK_SIZE: int = 20_000
 #: Rows per chunk when a method runs row by row (ms to s a row): progress and
 #: workers then see many small tasks.
