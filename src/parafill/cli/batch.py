@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -25,7 +27,8 @@ SchedulerOption = Annotated[
     typer.Option("--scheduler", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786."),
 ]
 ChunkOption = Annotated[int | None, typer.Option(
-    "--chunk-size", help="Rows per task (default: 5000, or 50 with a per-row method).", min=1)]
+    "--chunk-size", help="Rows per task (default: 20000, or 50 with a per-row method).",
+    min=1)]
 PlotOption = Annotated[Path | None, typer.Option("--plot", help="Directory for PNG figures.")]
 
 
@@ -90,6 +93,52 @@ def batch_cmd(
     in bounded memory; otherwise it is held in memory. Everything is checked before
     any work (input readable and its columns known, output writable and not the input,
     the scheduler reachable); the output appears only when complete."""
+    with _collector_for_a_run() as settled:
+        _batch(cases_file, output, method, workers, scheduler, chunk_size, settled)
+
+
+@contextmanager
+def _collector_for_a_run() -> Iterator[Callable[[], None]]:
+    """Python's cyclic garbage collector, tuned for one long run in this process.
+
+    A batch run imports pandas, pyarrow, numba and the kernels (some 260,000 objects the
+    collector tracks, that live as long as the process) and then allocates many
+    short-lived ones. Every
+    full collection walks all of them, and so does the interpreter's exit: about 1.5 s
+    of CPU on 300,000 rows, and 0.3 s even on ten. So: the collector is paused while the
+    modules load; ``settled()`` (called once they have, before the first row is
+    parsed) freezes what exists (:func:`gc.freeze`: never walked again, freed by
+    reference counting as usual) and resumes collecting; at the end the heap is frozen
+    again, so the exit does not walk it. Memory stays bounded: the collector runs
+    throughout the rows (a row's garbage, e.g. the reference cycles of a failed
+    validation, is never frozen); only objects alive at the freeze are skipped. Called in a
+    longer-lived process (a test, Python code calling the command), what is alive at
+    the end stays frozen: a reference cycle among those objects is then not collected
+    until :func:`gc.unfreeze`."""
+    import gc
+
+    was_enabled = gc.isenabled()
+    done = False
+
+    def settled() -> None:
+        nonlocal done
+        if not done:
+            done = True
+            gc.freeze()
+            if was_enabled:
+                gc.enable()
+
+    gc.disable()
+    try:
+        yield settled
+    finally:
+        gc.freeze()
+        if was_enabled:
+            gc.enable()
+
+
+def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: int | None,
+           scheduler: str | None, chunk_size: int | None, settled: Callable[[], None]) -> None:
     import pandas as pd
 
     from ..io.tables import (
@@ -103,6 +152,7 @@ def batch_cmd(
         check_columns,
         check_methods,
         default_chunk_size,
+        kernel_backend,
         run_batch,
         streamable,
     )
@@ -114,8 +164,11 @@ def batch_cmd(
     check_columns(pd.DataFrame(columns=read_header(cases_file)))
     check_table_output(output, [cases_file])
     workers = _parallel(workers, scheduler, console)
+    if workers is None and scheduler is None:  # the chunks run here: load what they need
+        kernel_backend()  # (numba and the mass-balance kernel) before the collector resumes
     if table_format(output, "-o") != "parquet" and streamable(names):
         size = chunk_size or default_chunk_size(names)
+        settled()
         rows, failed, backend = _stream(cases_file, output, names, size, workers, scheduler)
         note = f", [red]{failed} with an error (see the 'error' column)[/red]" if failed else ""
         console.print(f"{rows} cases -> {user_text(output)}{note}{_backend_note(backend)}")
@@ -124,7 +177,9 @@ def batch_cmd(
         from ..many.distributed import connect
 
         connect(scheduler).close()  # reachable, with workers, before reading everything
-    table = run_batch(read_table(cases_file), names, workers=workers, scheduler=scheduler,
+    cases = read_table(cases_file)
+    settled()
+    table = run_batch(cases, names, workers=workers, scheduler=scheduler,
                       chunk_size=chunk_size, progress=True)
     write_table(table, output, [cases_file])
     _summary(table, console, f"cases -> {output}")
