@@ -157,10 +157,11 @@ def force_and_slope(pr: Params, t_f: FloatArray, u: FloatArray,
 
 def _tableau() -> tuple[FloatArray, ...]:
     """scipy.integrate.DOP853's Butcher tableau and error weights (Hairer, Norsett and
-    Wanner, Solving ODEs I, 2nd ed., Sec. II.10; scipy's own coefficients)."""
-    from scipy.integrate import DOP853
+    Wanner, Solving ODEs I, 2nd ed., Sec. II.10; scipy's own coefficients, loaded by
+    :mod:`parafill.solve.dop853` without importing scipy.integrate)."""
+    from ..dop853 import tableau
 
-    return DOP853.A, DOP853.B, DOP853.C, DOP853.E3, DOP853.E5
+    return tableau()
 
 
 _A, _B, _C, _E3, _E5 = _tableau()

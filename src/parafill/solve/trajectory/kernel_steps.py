@@ -22,9 +22,9 @@ _A, _B, _C, _E3, _E5 = (np.ascontiguousarray(a, dtype=np.float64) for a in _tabl
 def _dense_tableau() -> tuple[Any, ...]:
     """scipy DOP853's dense-output stages and interpolation weights (its A_EXTRA,
     C_EXTRA and D: three extra stages, a 7th-order interpolant)."""
-    from scipy.integrate import DOP853
+    from ..dop853 import dense_tableau
 
-    return DOP853.A_EXTRA, DOP853.C_EXTRA, DOP853.D
+    return dense_tableau()
 
 
 _AX, _CX, _DD = (np.ascontiguousarray(a, dtype=np.float64) for a in _dense_tableau())
