@@ -249,9 +249,8 @@ def _mass_balance_warnings(chunk: Chunk, rows: NDArray[np.intp], rho: FloatArray
 
 def _case_arrays(chunk: Chunk) -> CaseArrays:
     """The chunk's valid rows as the registry's array-runner input (built once a chunk)."""
-    cached = _ARRAYS.get(id(chunk))
-    if cached is not None and cached[0] is chunk:
-        return cached[1]
+    if chunk.arrays is not None:
+        return cast(CaseArrays, chunk.arrays)
     n = chunk.n
     ok = chunk.ok()
     rows = np.flatnonzero(ok)
@@ -269,13 +268,8 @@ def _case_arrays(chunk: Chunk) -> CaseArrays:
     text["model.pflanz_fill_time"] = np.full(n, "knacke", dtype=object)  # not a column
     values = {**chunk.values, "model.pflanz_fill_time": np.full(n, np.nan)}
     arrays = CaseArrays(values, text, density, supplied, np.zeros(n, dtype=bool), ok)
-    _ARRAYS.clear()
-    _ARRAYS[id(chunk)] = (chunk, arrays)
+    chunk.arrays = arrays
     return arrays
-
-
-#: The last chunk's CaseArrays (every array method of a chunk reads the same one).
-_ARRAYS: dict[int, tuple[Chunk, CaseArrays]] = {}
 
 
 def _registry_arrays(chunk: Chunk, method: str, runner: ArrayRunner) -> ArrayOutput:

@@ -99,6 +99,9 @@ class Chunk:
     #: Per key, the rows whose value the catalogue supplied (left out of row_dict, so a
     #: row's Case is filled, and says so, as a case file naming the type would be).
     from_catalogue: dict[str, NDArray[np.bool_]] = field(default_factory=dict)
+    #: The valid rows as the registry's array-runner input (a parafill.case_arrays
+    #: CaseArrays), built once by many.batch._case_arrays and read by every array method.
+    arrays: Any = None
 
     def ok(self) -> NDArray[np.bool_]:
         """Rows with valid inputs."""

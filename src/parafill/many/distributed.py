@@ -227,12 +227,31 @@ def _with_bar(total: int | None, progress: bool,
         yield from body(bar)
 
 
+#: Chunks in flight at once in this process when no workers are asked for, each on its
+#: own thread: the compiled kernels release the interpreter lock, so one chunk's Python
+#: work (parsing, warnings, the result table) runs while another's kernel runs on the
+#: cores (one kernel at a time: parafill.solve.kernel_lock).
+LOCAL_THREADS: int = 2
+
+
 def _here(fn: ChunkFn, chunks: Iterable[pd.DataFrame],
           bar: LazyProgress) -> Iterator[pd.DataFrame]:
-    for chunk in chunks:
-        result = fn(chunk)
-        bar.advance(len(chunk))
-        yield result
+    """``fn`` on each chunk in this process, :data:`LOCAL_THREADS` chunks at a time,
+    yielded in order. An error is raised at its chunk's turn; chunks not yet started
+    are then cancelled, and a chunk still running is waited for (at most one chunk's
+    time)."""
+    from concurrent.futures import Future, ThreadPoolExecutor
+
+    pool = ThreadPoolExecutor(max_workers=LOCAL_THREADS, thread_name_prefix="parafill-chunk")
+
+    def result(future: Future[pd.DataFrame]) -> pd.DataFrame:
+        return future.result()
+
+    try:
+        yield from _in_order(lambda chunk: pool.submit(fn, chunk), result, chunks,
+                             LOCAL_THREADS, bar)
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _in_order(submit: Callable[[pd.DataFrame], Any], result: Callable[[Any], pd.DataFrame],

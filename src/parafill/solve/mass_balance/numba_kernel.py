@@ -339,7 +339,7 @@ def solve_one(form: int, P: Any, S: Any, nodes: Any, weights: Any, out: Any) -> 
     return 0
 
 
-@njit(parallel=True, **_JIT)
+@njit(parallel=True, nogil=True, **_JIT)
 def solve_all(form: int, params: Any, S: Any, nodes: Any, weights: Any, out: Any,
               status: Any) -> None:
     """solve_one over all cases, in parallel (numba.prange)."""
@@ -360,7 +360,10 @@ def solve_numba(pr: ode.Params, st: ode.FastSettings) -> dict[str, np.ndarray]:
     nodes, weights = np.polynomial.legendre.leggauss(fmb.GAUSS_NODES)
     res = np.full((n, 6), np.nan)
     status = np.empty(n, dtype=np.int8)
-    solve_all(pr.form, params, S, nodes, weights, res, status)
+    from ..kernel_lock import KERNEL_LOCK
+
+    with KERNEL_LOCK:
+        solve_all(pr.form, params, S, nodes, weights, res, status)
     res[status != 0] = np.nan
     out = {k: np.ascontiguousarray(res[:, j]) for j, k in enumerate(fmb.RESULT_KEYS[:6])}
     out["full_volume_m3"] = pr.vmax.copy()

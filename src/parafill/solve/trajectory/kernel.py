@@ -364,7 +364,7 @@ def solve_case(P0: Any, ST0: Any, S0: Any, bx0: Any, bc0: Any, kinks0: Any, out0
 WORK = 303
 
 
-@njit(parallel=True, **_JIT)
+@njit(parallel=True, nogil=True, **_JIT)
 def solve_all(P: Any, ST: Any, S: Any, bx: Any, bc: Any, kinks: Any) -> tuple[Any, Any]:
     """Every case (rows of P and ST), in parallel: (out (n, NOUT), stage fill times).
     Every argument is a C-contiguous float64 array (solve_case works on views of their

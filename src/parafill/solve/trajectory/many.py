@@ -207,6 +207,7 @@ def drag_area_growth_many(
     use_numba = backend == "numba" or (backend == "auto" and numba_enabled())
     if not use_numba:
         return _per_case(arrays, st)
+    from ..kernel_lock import KERNEL_LOCK
     from .kernel import solve_all
 
     P, ST, bad = _pack(arrays, st)
@@ -219,9 +220,10 @@ def drag_area_growth_many(
     out = np.full((P.shape[0], kn.NOUT), np.nan)
     stage_tf = np.full(ST.shape[:2], np.nan)
     if good.size:
-        o, s_tf = solve_all(np.ascontiguousarray(P[good]), np.ascontiguousarray(ST[good]),
-                               S, np.ascontiguousarray(table.x), np.ascontiguousarray(table.c),
-                               np.array(DENSITY_KINKS_M))
+        with KERNEL_LOCK:
+            o, s_tf = solve_all(np.ascontiguousarray(P[good]), np.ascontiguousarray(ST[good]),
+                                S, np.ascontiguousarray(table.x),
+                                np.ascontiguousarray(table.c), np.array(DENSITY_KINKS_M))
         out[good], stage_tf[good] = o, s_tf
     out[bad, kn.O_STATUS] = STATUS_INPUT
     return _unpack(out, stage_tf)
