@@ -1,0 +1,83 @@
+"""The batch in this process: chunks on two threads, results in order, errors at their
+chunk's turn, one kernel at a time, and the compiled kernels release the interpreter."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from parafill.many import distributed
+from parafill.many.batch import run_batch
+
+
+def _frames(n: int) -> list[pd.DataFrame]:
+    return [pd.DataFrame({"k": [k]}) for k in range(n)]
+
+
+def test_chunks_come_back_in_order_whatever_their_time() -> None:
+    def fn(frame: pd.DataFrame) -> pd.DataFrame:
+        k = int(frame["k"].iloc[0])
+        time.sleep(0.02 if k % 2 == 0 else 0.0)  # even chunks finish after the next one
+        return frame.assign(thread=threading.current_thread().name)
+
+    out = list(distributed.imap_chunks(fn, _frames(9)))
+    assert [int(f["k"].iloc[0]) for f in out] == list(range(9))
+    names = {f["thread"].iloc[0] for f in out}
+    assert all(name.startswith("parafill-chunk") for name in names)
+    assert len(names) == distributed.LOCAL_THREADS
+
+
+def test_at_most_two_chunks_run_at_once_and_an_error_stops_the_rest() -> None:
+    running, peak, started = [0], [0], []
+    lock = threading.Lock()
+
+    def fn(frame: pd.DataFrame) -> pd.DataFrame:
+        k = int(frame["k"].iloc[0])
+        with lock:
+            started.append(k)
+            running[0] += 1
+            peak[0] = max(peak[0], running[0])
+        time.sleep(0.01)
+        with lock:
+            running[0] -= 1
+        if k == 3:
+            raise ValueError("chunk 3")
+        return frame
+
+    got = []
+    with pytest.raises(ValueError, match="chunk 3"):
+        for frame in distributed.imap_chunks(fn, _frames(50)):
+            got.append(int(frame["k"].iloc[0]))
+    assert got == [0, 1, 2]
+    assert peak[0] <= distributed.LOCAL_THREADS
+    assert max(started) <= 3 + distributed.LOCAL_THREADS  # the rest never started
+
+
+def test_threaded_batch_equals_one_chunk_at_a_time(monkeypatch: pytest.MonkeyPatch) -> None:
+    r = np.random.default_rng(5)
+    n = 120
+    frame = pd.DataFrame({
+        "nominal_diameter_m": r.uniform(1.0, 20.0, n),
+        "canopy_type": r.choice(np.array(["flat-circular", "ringslot", "conical"]), n),
+        "mass_kg": r.uniform(5.0, 2000.0, n),
+        "velocity_m_s": r.uniform(10.0, 140.0, n),
+        "effective_porosity": r.uniform(0.0, 0.2, n),
+    })
+    threaded = run_batch(frame, chunk_size=17)
+    monkeypatch.setattr(distributed, "LOCAL_THREADS", 1)
+    single = run_batch(frame, chunk_size=17)
+    pd.testing.assert_frame_equal(threaded, single)
+
+
+def test_the_compiled_kernels_release_the_interpreter_lock() -> None:
+    pytest.importorskip("numba")
+    from parafill.solve.mass_balance import numba_kernel
+    from parafill.solve.trajectory import kernel
+
+    for dispatcher in (numba_kernel.solve_all, kernel.solve_all):
+        assert dispatcher.targetoptions.get("nogil") is True
+        assert dispatcher.targetoptions.get("parallel") is True
