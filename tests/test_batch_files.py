@@ -14,6 +14,7 @@ from typer.testing import CliRunner
 
 from parafill.cli import app
 from parafill.errors import InputError
+from parafill.many.distributed import LOCAL_THREADS
 from parafill.io import tables
 from parafill.many import batch as many_batch
 
@@ -126,7 +127,8 @@ def test_an_error_or_ctrl_c_mid_stream_leaves_the_old_file(cases_csv, tmp_path, 
     monkeypatch.setattr(many_batch, "run_chunk", interrupted)
     result = run(["batch", str(cases_csv), "-o", str(out), "-m", "three_stage",
                   "--chunk-size", "5"])
-    assert calls["n"] == 3 and result.exit_code != 0
+    # chunks run two at a time (many.distributed.LOCAL_THREADS): the next may have started
+    assert 3 <= calls["n"] < 3 + LOCAL_THREADS and result.exit_code != 0
     assert out.read_text() == "old results\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cases.csv", "out.csv"]
 
