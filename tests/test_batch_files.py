@@ -14,9 +14,9 @@ from typer.testing import CliRunner
 
 from parafill.cli import app
 from parafill.errors import InputError
-from parafill.many.distributed import LOCAL_THREADS
 from parafill.io import tables
 from parafill.many import batch as many_batch
+from parafill.many.distributed import LOCAL_THREADS
 
 C9_TOML = Path(__file__).parents[1] / "src/parafill/examples/c9.toml"
 MC_TOML = """
