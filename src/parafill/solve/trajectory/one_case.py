@@ -51,6 +51,9 @@ FULL_TABLE_KM: int = 82
 DENSITY_KINKS_M: tuple[float, ...] = (0.0, *LAYER_BASES_M)
 #: A kink closer than this [m] to a piece's start is the one it starts on.
 KINK_CLEARANCE_M: float = 1e-6
+#: Subintervals of each step of a descent piece where steady_gap is sampled
+#: (_Integrator.first_steady_time).
+STEADY_SAMPLES: int = 4
 
 
 # ---------------------------------------------------------------- density
@@ -209,20 +212,70 @@ class _Integrator:
     def steady_gap(self, t: float, y: NDArray[np.float64], curve: dag.StageCurve) -> float:
         """max(|v - v_q|/v_t, |cos gamma|) - tolerance: negative at steady descent
         (positive while the lag v_t - v_q exceeds QUASI_STEADY_MAX_LAG of v_t)."""
+        return self._steady_parts(t, y, curve)[0]
+
+    def _steady_parts(self, t: float, y: NDArray[np.float64],
+                      curve: dag.StageCurve) -> tuple[float, float]:
+        """(steady_gap, (v - v_q)/v_t): the gap and the signed speed term."""
         pb, g = self.pb, self.st.gravity
         h, gamma = float(y[3]), float(y[1])
         rho = self.density.rho(h)
         v = self.velocity(t, y, curve)
         vt = float(dag.steady_descent_rate(pb.mass, g, rho, pb.full_drag_area))
         vq = float(dag.quasi_steady_velocity(vt, g, self.density.log_gradient(h), v, gamma))
+        lag = (v - vq) / vt
         if abs(vq - vt) > QUASI_STEADY_MAX_LAG * vt:  # the linearisation does not hold
-            return 1.0
-        return max(abs(v - vq) / vt, abs(math.cos(gamma))) - self.st.steady_tolerance
+            return 1.0, lag
+        return max(abs(lag), abs(math.cos(gamma))) - self.st.steady_tolerance, lag
+
+    def first_steady_time(self, sol: Any, curve: dag.StageCurve, t_end: float) -> float | None:
+        """The first time in [t0, t_end] of a solved piece where steady_gap reaches zero,
+        or None. solve_ivp's event sees only sign changes between step ends: in thin air
+        the gap can dip below zero for a few seconds and rise again, inside one step.
+        So each step's dense output is sampled at STEADY_SAMPLES subintervals; a bracket
+        is a sample pair whose gap goes from positive to <= 0, or whose signed speed term
+        (v - v_q)/v_t changes sign (the gap's dip as v crosses v_q, however narrow),
+        if the gap is <= 0 where that term is zero. The root is then found by brentq."""
+        from scipy.optimize import brentq
+
+        def gap(t: float) -> float:
+            return self.steady_gap(t, sol.sol(t), curve)
+
+        def lag(t: float) -> float:
+            return self._steady_parts(t, sol.sol(t), curve)[1]
+
+        ts = np.asarray(sol.sol.ts, dtype=float)
+        ts = ts[ts <= t_end]
+        if ts[-1] < t_end:
+            ts = np.append(ts, t_end)
+        t_a = float(ts[0])
+        g_a, l_a = self._steady_parts(t_a, sol.sol(t_a), curve)
+        if g_a <= 0.0:
+            return t_a
+        xtol = 4.0 * np.finfo(float).eps * max(abs(t_end), 1.0)
+        for lo, hi in zip(ts[:-1], ts[1:], strict=True):
+            for t_b in np.linspace(lo, hi, STEADY_SAMPLES + 1)[1:]:
+                t_b = float(t_b)
+                g_b, l_b = self._steady_parts(t_b, sol.sol(t_b), curve)
+                top = None
+                if g_b <= 0.0:
+                    top = t_b
+                elif (l_a > 0.0) != (l_b > 0.0) and max(g_a, g_b) < 1.0:
+                    t_z = float(brentq(lag, t_a, t_b, xtol=xtol))
+                    if gap(t_z) <= 0.0:
+                        top = t_z
+                if top is not None:
+                    return float(brentq(gap, t_a, top, xtol=xtol)) if top > t_a else top
+                t_a, g_a, l_a = t_b, g_b, l_b
+        return None
 
     # -- pieces
     def integrate_piece(self, curve: dag.StageCurve, t0: float, t1: float,
-                        y0: NDArray[np.float64], steady: bool) -> tuple[Any, str | None]:
-        """(solve_ivp solution, name of the terminal event that stopped it or None)."""
+                        y0: NDArray[np.float64], steady: bool
+                        ) -> tuple[Any, str | None, float, NDArray[np.float64]]:
+        """(solve_ivp solution, name of the terminal event that stopped it or None,
+        end time, end state). On a steady piece the end is the first time steady_gap
+        reaches zero (first_steady_time) when that comes before solve_ivp's end."""
         from scipy.integrate import solve_ivp
 
         st = self.st
@@ -238,12 +291,19 @@ class _Integrator:
         fired = next((n for n, te in zip(names, sol.t_events, strict=True) if te.size), None)
         if sol.status != 1:
             fired = None
+        t_end, y_end = float(sol.t[-1]), sol.y[:, -1].copy()
+        if steady and fired != "stall":
+            t_s = self.first_steady_time(sol, curve, t_end)
+            if t_s is not None:
+                fired = "steady"
+                if t_s < t_end:
+                    t_end, y_end = t_s, np.asarray(sol.sol(t_s), dtype=float)
         if fired == "stall":
             raise SolverError(
-                f"the speed fell to zero at t = {sol.t[-1]:.4g} s (a climbing deployment "
+                f"the speed fell to zero at t = {t_end:.4g} s (a climbing deployment "
                 "stalled): the point-mass model cannot continue; use a larger "
                 "deployment.flight_path_angle")
-        return sol, fired
+        return sol, fired, t_end, y_end
 
 
 def _kink_event(kink: float) -> Callable[[float, NDArray[np.float64]], float]:
@@ -317,12 +377,11 @@ def _run_stage(integ: _Integrator, run: _Run, i: int, t: float, y: NDArray[np.fl
             run.steady = True
             break
         while True:  # restarted where the trajectory crosses a density kink
-            sol, fired = integ.integrate_piece(curve, t0, t1, y, steady)
-            run.pieces.append(_Piece(i, curve, sol, t0, float(sol.t[-1])))
-            y = sol.y[:, -1].copy()
+            sol, fired, t_end, y = integ.integrate_piece(curve, t0, t1, y, steady)
+            run.pieces.append(_Piece(i, curve, sol, t0, t_end))
             if fired != "layer":
                 break
-            t0 = float(sol.t[-1])
+            t0 = t_end
             if t0 >= t1:
                 fired = None
                 break
@@ -330,7 +389,7 @@ def _run_stage(integ: _Integrator, run: _Run, i: int, t: float, y: NDArray[np.fl
             run.steady = True
             break
         if fired == "floor":
-            _at_floor(integ, run, float(sol.t[-1]), i == last, curve)
+            _at_floor(integ, run, t_end, i == last, curve)
             break
         t0 = t1
     return y, end
