@@ -56,8 +56,9 @@ def density_ratio(altitude_m: float) -> float:
 
 
 #: Spacing of the tabulated US Standard Atmosphere 1976 density [m] (a cubic spline
-#: in ln rho per layer; within 3e-7 of ambiance, whose own density jumps by 2.6e-7
-#: at 0 m; see the tests).
+#: in ln rho per layer, within 3e-7 of ambiance; ambiance's own density jumps at the
+#: layer bases, by 2.6e-7 at 0 m and up to 4.1e-6 at 47.35 km, and so does the table,
+#: exactly there; see log_density_spline and the tests).
 DENSITY_GRID_SPACING_M: float = 25.0
 
 #: Layer bases of the US Standard Atmosphere 1976 [m geometric], where dT/dh jumps
@@ -71,7 +72,15 @@ LAYER_BASES_M: tuple[float, ...] = tuple(
 def log_density_spline(top_km: int) -> Any:
     """ln rho(h) from the US Standard Atmosphere 1976 (parafill.atmosphere), from its
     lower bound up to ``top_km`` km: a cubic spline per layer (knots every
-    DENSITY_GRID_SPACING_M and at each layer base), joined into one scipy PPoly."""
+    DENSITY_GRID_SPACING_M and 1 mm inside each layer base), joined into one scipy
+    PPoly whose breakpoints between layers are the layer bases themselves.
+
+    ambiance's ln rho jumps at each layer base (by 2.6e-7 at 0 m, up to 4.1e-6 at
+    47.35 km: its formulas meet there only to the digits of the standard's tabulated
+    base pressures), so the table has one jump per base. Each layer's spline is
+    therefore extended to its bases (its end polynomials re-expanded there), and the
+    jump is exactly at a base, where the integrators end a piece; between bases ln rho
+    is a C2 cubic spline."""
     from scipy.interpolate import CubicSpline, PPoly
 
     top = min(ALTITUDE_MAX_M, 1000.0 * top_km)
@@ -85,6 +94,11 @@ def log_density_spline(top_km: int) -> Any:
         h[0] += 1e-3 if k else 0.0
         h[-1] -= 1e-3 if hi < top else 0.0
         layer = CubicSpline(h, np.log(density_array(h)))
-        xs.append(layer.x[:-1])
-        cs.append(layer.c)
+        x, c = layer.x[:-1].copy(), layer.c.copy()
+        if k:  # the first polynomial re-expanded about the base, 1 mm below its knot
+            x[0] = lo
+            c[:, 0] = [float(layer(lo, nu)) / math.factorial(nu) for nu in (3, 2, 1, 0)]
+        # the last polynomial already runs to the next layer's first breakpoint (its base)
+        xs.append(x)
+        cs.append(c)
     return PPoly(np.hstack(cs), np.concatenate([*xs, [top]]))

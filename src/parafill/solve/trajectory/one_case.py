@@ -54,6 +54,9 @@ KINK_CLEARANCE_M: float = 1e-6
 #: Subintervals of each step of a descent piece where steady_gap is sampled
 #: (_Integrator.first_steady_time).
 STEADY_SAMPLES: int = 4
+#: A steady-descent stop within this fraction of max(t, 1 s) of a piece's start is
+#: taken at the start.
+STEADY_AT_START: float = 1e-12
 
 
 # ---------------------------------------------------------------- density
@@ -229,13 +232,15 @@ class _Integrator:
         return max(abs(lag), abs(math.cos(gamma))) - self.st.steady_tolerance, lag
 
     def first_steady_time(self, sol: Any, curve: dag.StageCurve, t_end: float) -> float | None:
-        """The first time in [t0, t_end] of a solved piece where steady_gap reaches zero,
-        or None. solve_ivp's event sees only sign changes between step ends: in thin air
-        the gap can dip below zero for a few seconds and rise again, inside one step.
-        So each step's dense output is sampled at STEADY_SAMPLES subintervals; a bracket
-        is a sample pair whose gap goes from positive to <= 0, or whose signed speed term
-        (v - v_q)/v_t changes sign (the gap's dip as v crosses v_q, however narrow),
-        if the gap is <= 0 where that term is zero. The root is then found by brentq."""
+        """The first time in [t0, t_end] of a solved descent piece where steady_gap
+        reaches zero, or None. solve_ivp's event sees only sign changes between step
+        ends: in thin air the gap can dip below zero for a few seconds and rise again,
+        inside one step. So each step's dense output is sampled at STEADY_SAMPLES
+        subintervals; a bracket is a sample pair whose gap goes from positive to <= 0,
+        or whose signed speed term (v - v_q)/v_t changes sign (the gap's dip as v
+        crosses v_q, however narrow) if the gap is <= 0 where that term is zero; the
+        root is found by brentq. The samples are screened on arrays (_steady_screen),
+        then checked one by one from the first pair the screen flags."""
         from scipy.optimize import brentq
 
         def gap(t: float) -> float:
@@ -248,26 +253,49 @@ class _Integrator:
         ts = ts[ts <= t_end]
         if ts[-1] < t_end:
             ts = np.append(ts, t_end)
-        t_a = float(ts[0])
+        grid = np.concatenate([ts[:1], *(np.linspace(lo, hi, STEADY_SAMPLES + 1)[1:]
+                                          for lo, hi in zip(ts[:-1], ts[1:], strict=True))])
+        g, lg = self._steady_screen(grid, np.asarray(sol.sol(grid), dtype=float), curve)
+        flagged = (g[1:] <= 0.0) | (((lg[:-1] > 0.0) != (lg[1:] > 0.0))
+                                    & (np.maximum(g[:-1], g[1:]) < 1.0))
+        if g[0] > 0.0 and not flagged.any():
+            return None
+        first = 0 if g[0] <= 0.0 else int(np.argmax(flagged))
+        t_a = float(grid[first])
         g_a, l_a = self._steady_parts(t_a, sol.sol(t_a), curve)
         if g_a <= 0.0:
             return t_a
         xtol = 4.0 * np.finfo(float).eps * max(abs(t_end), 1.0)
-        for lo, hi in zip(ts[:-1], ts[1:], strict=True):
-            for t_b in np.linspace(lo, hi, STEADY_SAMPLES + 1)[1:]:
-                t_b = float(t_b)
-                g_b, l_b = self._steady_parts(t_b, sol.sol(t_b), curve)
-                top = None
-                if g_b <= 0.0:
-                    top = t_b
-                elif (l_a > 0.0) != (l_b > 0.0) and max(g_a, g_b) < 1.0:
-                    t_z = float(brentq(lag, t_a, t_b, xtol=xtol))
-                    if gap(t_z) <= 0.0:
-                        top = t_z
-                if top is not None:
-                    return float(brentq(gap, t_a, top, xtol=xtol)) if top > t_a else top
-                t_a, g_a, l_a = t_b, g_b, l_b
+        for t_b in grid[first + 1:].tolist():
+            g_b, l_b = self._steady_parts(t_b, sol.sol(t_b), curve)
+            top = None
+            if g_b <= 0.0:
+                top = t_b
+            elif (l_a > 0.0) != (l_b > 0.0) and max(g_a, g_b) < 1.0:
+                t_z = float(brentq(lag, t_a, t_b, xtol=xtol))
+                if gap(t_z) <= 0.0:
+                    top = t_z
+            if top is not None:
+                return float(brentq(gap, t_a, top, xtol=xtol)) if top > t_a else top
+            t_a, g_a, l_a = t_b, g_b, l_b
         return None
+
+    def _steady_screen(self, t: NDArray[np.float64], y: NDArray[np.float64],
+                       curve: dag.StageCurve) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """_steady_parts on arrays (states y (5, n) at times t) on a descent piece,
+        where the drag area is the stage's final value, so the added mass is
+        proportional to rho (every ADDED_MASS form is)."""
+        pb, g = self.pb, self.st.gravity
+        h, gamma = y[3], y[1]
+        rho = self.density.rho_array(h)
+        slope = (np.zeros_like(h) if self.density.constant
+                 else self.density.slope(np.clip(h, self.density.lo, self.density.hi)))
+        v = y[0] / (pb.mass + rho * self.added_mass(1.0, float(curve(float(t[0])))))
+        vt = np.sqrt(2.0 * pb.mass * g / (rho * pb.full_drag_area))
+        vq = dag.quasi_steady_velocity(vt, g, slope, v, gamma)
+        lag = (v - vq) / vt
+        gap = np.maximum(np.abs(lag), np.abs(np.cos(gamma))) - self.st.steady_tolerance
+        return np.where(np.abs(vq - vt) > QUASI_STEADY_MAX_LAG * vt, 1.0, gap), lag
 
     # -- pieces
     def integrate_piece(self, curve: dag.StageCurve, t0: float, t1: float,
@@ -296,7 +324,11 @@ class _Integrator:
             t_s = self.first_steady_time(sol, curve, t_end)
             if t_s is not None:
                 fired = "steady"
-                if t_s < t_end:
+                if t_s <= t0 + STEADY_AT_START * max(abs(t0), 1.0):
+                    # at the piece's start (a density kink, where v_q jumps with the
+                    # slope of ln rho): no piece of round-off length
+                    t_end, y_end = t0, np.array(y0, dtype=float)
+                elif t_s < t_end:
                     t_end, y_end = t_s, np.asarray(sol.sol(t_s), dtype=float)
         if fired == "stall":
             raise SolverError(
@@ -378,7 +410,8 @@ def _run_stage(integ: _Integrator, run: _Run, i: int, t: float, y: NDArray[np.fl
             break
         while True:  # restarted where the trajectory crosses a density kink
             sol, fired, t_end, y = integ.integrate_piece(curve, t0, t1, y, steady)
-            run.pieces.append(_Piece(i, curve, sol, t0, t_end))
+            if t_end > t0 or not run.pieces:
+                run.pieces.append(_Piece(i, curve, sol, t0, t_end))
             if fired != "layer":
                 break
             t0 = t_end
