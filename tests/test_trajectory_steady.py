@@ -133,3 +133,23 @@ def test_the_density_table_jumps_only_at_a_kink_by_ambiance_own_jump() -> None:
     # away from the kinks the table follows ambiance to 3e-7
     h = np.array([k + d for k in DENSITY_KINKS_M for d in (-1e-4, 1e-4, -0.01, 0.01)])
     np.testing.assert_allclose(np.exp(table(h)), density_array(h), rtol=3e-7)
+
+
+# ---------------------------------------------------------------- against the kernel
+
+
+def test_the_kernel_and_the_one_case_solver_end_the_same_runs() -> None:
+    """Standard-atmosphere cases of the kernel test's random draw: every key, the end of
+    the run (end_time_s, end_velocity_m_s, end_altitude_m) too, to 1e-6 relative."""
+    pytest.importorskip("numba")
+    from test_trajectory_kernel import assert_same, random_cases
+
+    from parafill.solve.trajectory.many import RESULT_KEYS, drag_area_growth_many
+
+    cases = random_cases(7001, 150)
+    keep = ~np.isnan(cases["altitude"])
+    cases = {k: v[keep] for k, v in cases.items()}
+    assert keep.sum() > 60
+    fast = drag_area_growth_many(cases, backend="numba")
+    slow = drag_area_growth_many(cases, backend="per-case")
+    assert_same(fast, slow, rtol=1e-6, keys=RESULT_KEYS)
