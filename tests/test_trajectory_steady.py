@@ -74,9 +74,10 @@ def test_a_dip_straddled_by_the_steps_still_stops_the_run() -> None:
     assert loose.end_time_s == pytest.approx(tight.end_time_s, rel=1e-3)
 
 
-@pytest.mark.xfail(strict=True, reason="the compiled kernel tests the steady gap only at "
-                   "its step ends, and one of its steps straddles this dip (it stops at 55 s)")
 def test_the_kernel_stops_in_the_same_dip() -> None:
+    """The compiled kernel samples each descent step for the steady gap as the one-case
+    solver does (kernel_steps._first_steady): testing step ends only, it stopped at 55 s,
+    after a dip that one of its steps straddled."""
     pytest.importorskip("numba")
     from parafill.solve.trajectory.many import drag_area_growth_many
 

@@ -46,6 +46,7 @@ from .kernel_steps import (
     _components,
     _edge_peak,
     _err,
+    _first_steady,
     _initial_step,
     _kink_crossing,
     _kink_crossing_possible,
@@ -128,6 +129,7 @@ def solve_case(P0: Any, ST0: Any, S0: Any, bx0: Any, bc0: Any, kinks0: Any, out0
     cur = _slab(work, 34, (9,))
     K, Kp = _slab(work, 43, (16, 5)), _slab(work, 123, (16, 5))
     Dw, Dp = _slab(work, 203, (10, 5)), _slab(work, 253, (10, 5))
+    ya = _slab(work, 303, (5,))
     # straight down, gamma stays put: (sin, cos) gamma fixed, 3 components integrated
     cur[7] = cur[8] = math.nan
     if _vertical(P[GAM0]):
@@ -226,10 +228,13 @@ def solve_case(P0: Any, ST0: Any, S0: Any, bx0: Any, bc0: Any, kinks0: Any, out0
                 t_ev = tn
                 ev0 = _event(P, cur, 0, tn, ynew, S, bx, bc) <= 0.0
                 ev1 = (not constant) and _event(P, cur, 1, tn, ynew, S, bx, bc) <= 0.0
-                ev2 = steady_on and _event(P, cur, 2, tn, ynew, S, bx, bc) <= 0.0
-                if ev0 or ev1 or ev2:
+                if ev0 or ev1 or steady_on:
                     _make_dense(P, cur, tc, y, hh, ynew, K, Dw, tmp, bx, bc)
                     dense = True
+                # steady descent: the first zero of the gap, sampled inside the step
+                # (one_case._Integrator.first_steady_time)
+                ev2, t2 = (_first_steady(P, cur, tc, y, tn, S, Dw, ys, ya, bx, bc)
+                           if steady_on else (False, tn))
                 if ev0:
                     fired, t_ev = 0, _root(P, cur, 0, tc, y, tn, S, Dw, ys, bx, bc)
                 if ev1:
@@ -237,7 +242,6 @@ def solve_case(P0: Any, ST0: Any, S0: Any, bx0: Any, bc0: Any, kinks0: Any, out0
                     if fired < 0 or t1 < t_ev:
                         fired, t_ev = 1, t1
                 if ev2:
-                    t2 = _root(P, cur, 2, tc, y, tn, S, Dw, ys, bx, bc)
                     if fired < 0 or t2 < t_ev:
                         fired, t_ev = 2, t2
                 # a density kink crossed first ends the step there (one_case "layer")
@@ -361,7 +365,7 @@ def solve_case(P0: Any, ST0: Any, S0: Any, bx0: Any, bc0: Any, kinks0: Any, out0
 
 
 #: Floats of a case's work vector (solve_case): state, scratch, stage matrices.
-WORK = 303
+WORK = 308
 
 
 @njit(parallel=True, nogil=True, **_JIT)

@@ -133,16 +133,25 @@ def _rates(P: Any, cur: Any, t: float, y: Any, K: Any, row: int, bx: Any, bc: An
 
 
 @njit(**_JIT)
-def _gap_steady(P: Any, cur: Any, t: float, y: Any, S: Any, bx: Any, bc: Any) -> float:
-    """one_case._Integrator.steady_gap: negative at steady descent."""
+def _steady_parts(P: Any, cur: Any, t: float, y: Any, S: Any, bx: Any,
+                  bc: Any) -> tuple[float, float]:
+    """one_case._Integrator._steady_parts: (steady gap, negative at steady descent;
+    the signed speed term (v - v_q)/v_t)."""
     rho, dl = _rho(P, y[3], bx, bc)
     v = _speed(P, cur, t, y, bx, bc)[0]
     vt = math.sqrt(2.0 * P[M] * P[G] / (rho * P[CDSF]))
     drift = 0.5 * vt * dl * v * math.sin(y[1])
     vq = vt - vt / (2.0 * P[G]) * drift
+    lag = (v - vq) / vt
     if abs(vq - vt) > S[S_LAG] * vt:
-        return 1.0
-    return max(abs(v - vq) / vt, abs(math.cos(y[1]))) - S[S_STEADY]
+        return 1.0, lag
+    return max(abs(lag), abs(math.cos(y[1]))) - S[S_STEADY], lag
+
+
+@njit(**_JIT)
+def _gap_steady(P: Any, cur: Any, t: float, y: Any, S: Any, bx: Any, bc: Any) -> float:
+    """one_case._Integrator.steady_gap: negative at steady descent."""
+    return _steady_parts(P, cur, t, y, S, bx, bc)[0]
 
 
 @njit(**_JIT)
@@ -165,9 +174,12 @@ def _descent_excess(P: Any, cur: Any, t: float, y: Any, bx: Any, bc: Any) -> flo
 @njit(**_JIT)
 def _event(P: Any, cur: Any, kind: int, t: float, y: Any, S: Any, bx: Any, bc: Any) -> float:
     """Event functions: 0 stall, 1 floor/ground, 2 steady descent, 3 steady band,
-    4 (sign of) the descent rate's excess over v_t."""
+    4 (sign of) the descent rate's excess over v_t, 5 the steady gap's signed speed
+    term (v - v_q)/v_t."""
     if kind == 4:
         return _descent_excess(P, cur, t, y, bx, bc)
+    if kind == 5:
+        return _steady_parts(P, cur, t, y, S, bx, bc)[1]
     if kind == 0:
         return y[0] - 1e-9 * P[M] * P[VL]
     if kind == 1:

@@ -14,7 +14,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from ..mass_balance.batch_ode import _tableau
-from .kernel_model import _event, _force_ph, _rates
+from .kernel_model import _event, _force_ph, _rates, _steady_parts
 
 _A, _B, _C, _E3, _E5 = (np.ascontiguousarray(a, dtype=np.float64) for a in _tableau())
 
@@ -382,3 +382,41 @@ def _track(best: Any, f: float, t: float) -> None:
     if f > best[0]:
         best[0] = f
         best[1] = t
+
+
+#: Subintervals of each descent step where the steady gap is sampled (as
+#: one_case.STEADY_SAMPLES).
+STEADY_SAMPLES: int = 4
+
+
+@njit(**_JIT)
+def _first_steady(P: Any, cur: Any, t0: float, y0: Any, t1: float, S: Any, D: Any,
+                  ys: Any, ya: Any, bx: Any, bc: Any) -> tuple[bool, float]:
+    """one_case._Integrator.first_steady_time inside one dense step D, (t0, y0) -> t1:
+    (found, the first time the steady gap reaches zero). The gap is sampled at
+    STEADY_SAMPLES subintervals; a bracket is a sample pair whose gap goes from positive
+    to <= 0, or whose signed speed term (v - v_q)/v_t changes sign with the gap <= 0
+    where that term is zero (a dip narrower than the samples). ys, ya: work vectors."""
+    for i in range(5):
+        ya[i] = y0[i]
+    ta = t0
+    ga, la = _steady_parts(P, cur, ta, ya, S, bx, bc)
+    if ga <= 0.0:
+        return True, ta
+    for k in range(1, STEADY_SAMPLES + 1):
+        tb = t1 if k == STEADY_SAMPLES else t0 + (t1 - t0) * k / STEADY_SAMPLES
+        gb, lb = _steady_parts(P, cur, tb, _state_in(D, tb, ys), S, bx, bc)
+        top = math.nan
+        if gb <= 0.0:
+            top = tb
+        elif (la > 0.0) != (lb > 0.0) and max(ga, gb) < 1.0:
+            tz = _root(P, cur, 5, ta, ya, tb, S, D, ys, bx, bc)
+            if _steady_parts(P, cur, tz, _state_in(D, tz, ys), S, bx, bc)[0] <= 0.0:
+                top = tz
+        if not math.isnan(top):
+            if top > ta:
+                return True, _root(P, cur, 2, ta, ya, top, S, D, ys, bx, bc)
+            return True, top
+        _state_in(D, tb, ya)
+        ta, ga, la = tb, gb, lb
+    return False, t1
