@@ -363,8 +363,6 @@ def per_distinct_value(message: Callable[[float], str | None], values: FloatArra
     return texts != None, texts  # noqa: E711 (elementwise)
 
 
-
-
 def nan_columns(n: int, keys: tuple[str, ...], text: tuple[str, ...] = ()) -> dict[str, Any]:
     """Empty result columns: NaN for ``keys``, None for the ``text`` keys."""
     out: dict[str, Any] = {k: np.full(n, np.nan) for k in keys}

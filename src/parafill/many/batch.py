@@ -350,9 +350,6 @@ def _warnings_column(chunk: Chunk, outputs: list[tuple[str, ArrayOutput]]
     from ..methods import REGISTRY
 
     notes = Notes(chunk.n)
-    if chunk.warnings:
-        given = sorted(i for i, m in chunk.warnings.items() if m)
-        notes.add_texts(given, [list(chunk.warnings[i]) for i in given])
     by_name = dict(outputs)
     for method, output in outputs:
         notes.extend(output.warnings, prefix=f"{method}: ")

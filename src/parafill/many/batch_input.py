@@ -94,7 +94,6 @@ class Chunk:
     #: Errors of single methods on a valid row ("<method>: <message>").
     method_errors: defaultdict[int, list[str]] = field(
         default_factory=lambda: defaultdict(list))
-    warnings: defaultdict[int, list[str]] = field(default_factory=lambda: defaultdict(list))
     cases: dict[int, Case] = field(default_factory=dict)
     #: Per key, the rows whose value the catalogue supplied (left out of row_dict, so a
     #: row's Case is filled, and says so, as a case file naming the type would be).

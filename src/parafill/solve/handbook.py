@@ -165,13 +165,6 @@ def _reefed_note(method: str) -> str:
             "filling from line stretch")
 
 
-def below_steady_descent_rows(velocity: FloatArray, mass: FloatArray, gravity: float,
-                              rho: FloatArray, drag_area: FloatArray) -> BoolArray:
-    """Rows whose v_L [m/s] is below the steady descent rate sqrt(2 m g/(rho C_D S))
-    (:mod:`parafill.models.descent`); False where the drag area is not given."""
-    return below_steady_descent(velocity, mass, gravity, rho, drag_area)[0]
-
-
 def steady_descent_warnings(notes: Notes, rows: BoolArray, velocity: FloatArray,
                             mass: FloatArray, gravity: float, rho: FloatArray,
                             drag_area: FloatArray) -> None:
@@ -440,7 +433,7 @@ def run_three_stage(case: Case) -> ThreeStageResult | None:
 
 __all__ = [
     "CHARTED_EXPONENTS", "GRAVITY_WARNING_RATIO", "HISTORY_POINTS", "INFINITE_MASS_X1_WARNING",
-    "KnackeFill", "KnackeFillTime", "below_steady_descent_rows", "empirical_arrays",
+    "KnackeFill", "KnackeFillTime", "empirical_arrays",
     "knacke_arrays", "knacke_fill_time", "knacke_fill_times", "pflanz_arrays", "run_empirical",
     "run_knacke", "run_pflanz", "run_three_stage", "steady_descent_warnings",
     "three_stage_arrays",
