@@ -23,8 +23,8 @@ import numpy as np
 
 from ...atmosphere import ALTITUDE_MIN_M
 from ...case_arrays import ArrayOutput, BoolArray, CaseArrays, FloatArray, nan_columns
-from ...models.descent import BELOW_STEADY_DESCENT_TEMPLATE, below_steady_descent
 from ...models.knacke import LINEAR_FORM_RANGE_M_S
+from ..handbook import steady_descent_warnings
 from .many import FLAG_KEYS, RESULT_KEYS, STATUS_OK, drag_area_growth_many, status_message
 from .setup import DEFAULT_GROWTH_EXPONENT, TrajectorySettings
 
@@ -80,8 +80,7 @@ def _run_warnings(inputs: CaseArrays, ok: BoolArray, res: dict[str, Any],
         "the full canopy starts filling at {:.4g} m/s, outside " + f"{lo:.4g}-{hi:.4g} m/s "
         "where Knacke states t_f = n D/v (NWC TP 6575 p. 5-44): its fill time is uncertain"),
         vel)
-    slow, vt = below_steady_descent(vel, mass, st.gravity, inputs.density, cds)
-    out.warn(ok & slow, BELOW_STEADY_DESCENT_TEMPLATE, vel, vt)
+    steady_descent_warnings(out.warnings, ok, vel, mass, st.gravity, inputs.density, cds)
     ground = v["deployment.ground_altitude"]
     before = ok & res["ground_before_opening"]
     full = res["fill_time_s"]
