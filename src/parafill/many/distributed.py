@@ -240,15 +240,11 @@ def _here(fn: ChunkFn, chunks: Iterable[pd.DataFrame],
     yielded in order. An error is raised at its chunk's turn; chunks not yet started
     are then cancelled, and a chunk still running is waited for (at most one chunk's
     time)."""
-    from concurrent.futures import Future, ThreadPoolExecutor
+    from concurrent.futures import ThreadPoolExecutor
 
     pool = ThreadPoolExecutor(max_workers=LOCAL_THREADS, thread_name_prefix="parafill-chunk")
-
-    def result(future: Future[pd.DataFrame]) -> pd.DataFrame:
-        return future.result()
-
     try:
-        yield from _in_order(lambda chunk: pool.submit(fn, chunk), result, chunks,
+        yield from _in_order(lambda c: pool.submit(fn, c), lambda f: f.result(), chunks,
                              LOCAL_THREADS, bar)
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
