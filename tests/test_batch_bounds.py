@@ -37,16 +37,22 @@ def _row(kw: dict[str, float]) -> dict[str, float]:
             "velocity_m_s": kw["line_stretch_velocity"]}
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
-def test_a_canopy_that_cannot_fill_is_found_in_a_few_trials(backend, monkeypatch):
-    trials: list[float] = []
+@pytest.fixture
+def trials(monkeypatch) -> list[float]:
+    """The trial fill times the numpy backend integrates (fmb.integrate), as they come."""
+    seen: list[float] = []
     real = fmb.integrate
 
     def counted(pr, t_f, st, rtol=None):
-        trials.extend(np.atleast_1d(t_f).tolist())
+        seen.extend(np.atleast_1d(t_f).tolist())
         return real(pr, t_f, st, rtol)
 
     monkeypatch.setattr(fmb, "integrate", counted)
+    return seen
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_canopy_that_cannot_fill_is_found_in_a_few_trials(backend, trials):
     start = time.perf_counter()
     out = fmb.fill_time_many(**NO_FILL, backend=backend)
     elapsed = time.perf_counter() - start
@@ -57,15 +63,7 @@ def test_a_canopy_that_cannot_fill_is_found_in_a_few_trials(backend, monkeypatch
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-def test_no_trial_beyond_max_fill_time_and_creeping_line_stretch(backend, monkeypatch):
-    trials: list[float] = []
-    real = fmb.integrate
-
-    def counted(pr, t_f, st, rtol=None):
-        trials.extend(np.atleast_1d(t_f).tolist())
-        return real(pr, t_f, st, rtol)
-
-    monkeypatch.setattr(fmb, "integrate", counted)
+def test_no_trial_beyond_max_fill_time_and_creeping_line_stretch(backend, trials):
     out = fmb.fill_time_many(**CREEP, backend=backend)
     if backend == "numpy":
         assert max(trials) <= fmb.FastSettings().max_fill_time_s
