@@ -444,12 +444,14 @@ def fill_time_many(
     full_volume_out, c, vmax = vmax, c / k, vmax / k  # the identity above (k = 1: no-op)
     codes = _form_codes(added_mass, n)
     use_numba = resolve_backend(backend) == "numba"
-    out: dict[str, NDArray[Any]] = {k: np.full(n, np.nan) for k in RESULT_KEYS}
-    out["status"] = np.full(n, STATUS_FAILED, dtype=np.int8)
-    for code in np.unique(codes):
-        idx = np.flatnonzero(codes == code)
-        pr = Params(d0[idx], ls[idx], cds[idx], c[idx], m[idx], rh[idx], vl[idx], vmax[idx],
-                    int(code), float(gravity))
+    present = np.flatnonzero(np.bincount(codes, minlength=len(FORMS)))
+    out: dict[str, NDArray[Any]] = {}
+    for code in present.tolist():
+        # one form (the usual batch): every case at once, without index copies
+        idx = None if present.size == 1 else np.flatnonzero(codes == code)
+        d0_, ls_, cds_, c_, m_, rh_, vl_, vmax_ = (
+            a if idx is None else a[idx] for a in (d0, ls, cds, c, m, rh, vl, vmax))
+        pr = Params(d0_, ls_, cds_, c_, m_, rh_, vl_, vmax_, int(code), float(gravity))
         st_form = replace(st, rtol=st.rtol_none) if FORMS[code] == "none" else st
         if use_numba:
             from .numba_kernel import solve_numba
@@ -457,10 +459,22 @@ def fill_time_many(
             part = solve_numba(pr, st_form)
         else:
             part = _solve_numpy(pr, st_form)
+        if idx is None:
+            out = part
+            break
+        out = out or _unsolved(n)
         for key, v in part.items():
             out[key][idx] = v
+    out = out or _unsolved(n)
     out["full_volume_m3"] = full_volume_out
     out["effective_fill_constant"] = out["fill_time_s"] * vl / d0  # n_eff = t_f v_L / D0
+    return {key: out[key] for key in (*RESULT_KEYS, "status")}
+
+
+def _unsolved(n: int) -> dict[str, NDArray[Any]]:
+    """Result arrays of n cases before any is solved: NaN, status failed."""
+    out: dict[str, NDArray[Any]] = {k: np.full(n, np.nan) for k in RESULT_KEYS}
+    out["status"] = np.full(n, STATUS_FAILED, dtype=np.int8)
     return out
 
 
@@ -469,14 +483,19 @@ def _form_codes(added_mass: str | ArrayLike, n: int) -> NDArray[np.int8]:
     arr = np.asarray(added_mass)
     if arr.dtype.kind in "iu":
         codes = arr.astype(np.int8)
-    else:
-        names = np.unique(arr)
-        unknown = [str(x) for x in names if str(x) not in FORM_CODES]
-        if unknown:
-            raise ValueError(f"added_mass must be one of {FORMS}, got {unknown[0]!r}")
-        codes = np.zeros(arr.shape, dtype=np.int8)
-        for name in names:
-            codes[arr == name] = FORM_CODES[str(name)]
+    elif arr.ndim == 0:
+        name = str(arr)
+        if name not in FORM_CODES:
+            raise ValueError(f"added_mass must be one of {FORMS}, got {name!r}")
+        codes = np.array(FORM_CODES[name], dtype=np.int8)
+    else:  # one comparison per form name (no sort of the names)
+        codes = np.full(arr.shape, -1, dtype=np.int8)
+        for name, code in FORM_CODES.items():
+            codes[arr == name] = code
+        unknown = np.flatnonzero(codes < 0)
+        if unknown.size:
+            raise ValueError(f"added_mass must be one of {FORMS}, got "
+                             f"{str(arr.ravel()[unknown[0]])!r}")
     return np.ascontiguousarray(np.broadcast_to(codes, (n,)))
 
 

@@ -11,6 +11,7 @@ slope d ln V / d ln t_f from the last trial that had them (docs/performance.md).
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from typing import Any
 
 import numba
@@ -61,6 +62,9 @@ _STALE = 1e-5
 #: step is ~0.03 dx^2 (measured median; 0.12 at the 90th percentile), so it is often the
 #: last trial, where one at trial_rtol with the sensitivities would need another.
 _LITE = 10.0
+#: Cases a thread takes at a time in solve_all (solve.kernel_lock.parallel_region): ~1 ms
+#: of work at 6-8 us a case, so the hand-out costs nothing measurable.
+PARALLEL_BLOCK = 128
 __all__ = ["case_vector", "solve_all", "solve_numba", "threads"]
 
 
@@ -342,33 +346,43 @@ def solve_one(form: int, P: Any, S: Any, nodes: Any, weights: Any, out: Any) -> 
 @njit(parallel=True, nogil=True, **_JIT)
 def solve_all(form: int, params: Any, S: Any, nodes: Any, weights: Any, out: Any,
               status: Any) -> None:
-    """solve_one over all cases, in parallel (numba.prange)."""
-    for i in prange(params.shape[0]):
-        P = case_vector(form, params[i])
-        status[i] = solve_one(form, P, S, nodes, weights, out[i])
+    """solve_one over all cases, in parallel (numba.prange): params (N_INPUTS, n) in,
+    out (6, n) and status (n) written, out NaN where the status is not 0."""
+    for i in prange(params.shape[1]):
+        P = case_vector(form, params[:, i])
+        code = solve_one(form, P, S, nodes, weights, out[:, i])
+        status[i] = code
+        if code != 0:
+            for j in range(out.shape[0]):
+                out[j, i] = np.nan
 
 
 def solve_numba(pr: ode.Params, st: ode.FastSettings) -> dict[str, np.ndarray]:
     """All outputs for one added-mass form by the compiled backend."""
     n = len(pr)
-    params = np.empty((n, N_INPUTS))
+    params = np.empty((N_INPUTS, n))
     for j, a in enumerate((pr.d0, pr.ls, pr.cds, pr.c, pr.m, pr.rho, pr.vl, pr.vmax)):
-        params[:, j] = a
-    params[:, G] = pr.gravity
+        params[j] = a
+    params[G] = pr.gravity
     S = np.array([st.rtol, st.rtol_loose, st.newton_rtol, st.max_fill_time_s, st.max_newton,
                   st.max_steps, st.peak_rtol])
-    nodes, weights = np.polynomial.legendre.leggauss(fmb.GAUSS_NODES)
-    res = np.full((n, 6), np.nan)
+    nodes, weights = _gauss_nodes()
+    res = np.empty((6, n))  # every entry written by the kernel
     status = np.empty(n, dtype=np.int8)
-    from ..kernel_lock import KERNEL_LOCK
+    from ..kernel_lock import parallel_region
 
-    with KERNEL_LOCK:
+    with parallel_region(PARALLEL_BLOCK):
         solve_all(pr.form, params, S, nodes, weights, res, status)
-    res[status != 0] = np.nan
-    out = {k: np.ascontiguousarray(res[:, j]) for j, k in enumerate(fmb.RESULT_KEYS[:6])}
+    out: dict[str, np.ndarray] = dict(zip(fmb.RESULT_KEYS[:6], res, strict=True))  # views
     out["full_volume_m3"] = pr.vmax.copy()
     out["status"] = status
     return out
+
+
+@lru_cache(maxsize=1)
+def _gauss_nodes() -> tuple[np.ndarray, np.ndarray]:
+    """The GAUSS_NODES Gauss-Legendre nodes and weights on [-1, 1]."""
+    return np.polynomial.legendre.leggauss(fmb.GAUSS_NODES)
 
 
 def threads() -> int:

@@ -72,6 +72,9 @@ def numba_enabled() -> bool:
     return True
 
 
+#: Cases a thread takes at a time in the kernel (solve.kernel_lock.parallel_region): a
+#: case costs 10-300 us, so 16 is a few ms of work.
+PARALLEL_BLOCK = 16
 _REQUIRED = ("mass", "nominal_diameter", "drag_area", "fill_constant", "velocity")
 
 
@@ -207,7 +210,7 @@ def drag_area_growth_many(
     use_numba = backend == "numba" or (backend == "auto" and numba_enabled())
     if not use_numba:
         return _per_case(arrays, st)
-    from ..kernel_lock import KERNEL_LOCK
+    from ..kernel_lock import parallel_region
     from .kernel import solve_all
 
     P, ST, bad = _pack(arrays, st)
@@ -220,7 +223,7 @@ def drag_area_growth_many(
     out = np.full((P.shape[0], kn.NOUT), np.nan)
     stage_tf = np.full(ST.shape[:2], np.nan)
     if good.size:
-        with KERNEL_LOCK:
+        with parallel_region(PARALLEL_BLOCK):
             o, s_tf = solve_all(np.ascontiguousarray(P[good]), np.ascontiguousarray(ST[good]),
                                 S, np.ascontiguousarray(table.x),
                                 np.ascontiguousarray(table.c), np.array(DENSITY_KINKS_M))
