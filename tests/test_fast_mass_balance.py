@@ -318,9 +318,28 @@ def test_chunks_equal_one_call_and_mixed_forms():
         np.testing.assert_array_equal(alone["fill_time_s"], whole["fill_time_s"][sel])
 
 
+def test_one_form_and_mixed_forms_give_the_same_rows():
+    """The one-form path (no index copies) and the mixed path agree on every output."""
+    cases = random_cases(24, 8, forms=("linear",))
+    one = fmb.fill_time_many(**cases)
+    names = np.array(["linear"] * 24, dtype=object)
+    names[5] = "full"  # one row of another form sends the rest down the mixed path
+    mixed = fmb.fill_time_many(**{k: v for k, v in cases.items() if k != "added_mass"},
+                               added_mass=names)
+    keep = np.arange(24) != 5
+    assert list(one) == list(mixed) == [*fmb.RESULT_KEYS, "status"]
+    for k in one:
+        np.testing.assert_array_equal(one[k][keep], mixed[k][keep])
+    empty = fmb.fill_time_many([], [], [], [], [], 1.2, [])
+    assert all(a.shape == (0,) for a in empty.values())
+
+
 def test_bad_options_raise():
     with pytest.raises(ValueError, match="added_mass"):
         fmb.fill_time_many(5.0, 5.0, 10.0, 0.1, 100.0, 1.2, 50.0, added_mass="quadratic")
+    with pytest.raises(ValueError, match="'quadratic'"):  # an array: the bad name is named
+        fmb.fill_time_many(5.0, 5.0, 10.0, 0.1, 100.0, 1.2, 50.0,
+                           added_mass=np.array(["linear", "quadratic", "full"]))
     with pytest.raises(ValueError, match="backend"):
         fmb.fill_time_many(5.0, 5.0, 10.0, 0.1, 100.0, 1.2, 50.0, backend="gpu")
 

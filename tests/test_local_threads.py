@@ -81,3 +81,28 @@ def test_the_compiled_kernels_release_the_interpreter_lock() -> None:
     for dispatcher in (numba_kernel.solve_all, kernel.solve_all):
         assert dispatcher.targetoptions.get("nogil") is True
         assert dispatcher.targetoptions.get("parallel") is True
+
+
+def test_the_kernel_schedule_changes_no_number(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Blocks handed out as threads finish (parallel_region) give the numbers the equal
+    shares do, bit for bit, on rows sorted by mass (a sweep's order); the chunk size is
+    restored afterwards."""
+    import numba
+
+    from parafill.solve.mass_balance import batch as fmb
+    from parafill.solve.mass_balance import numba_kernel
+
+    r = np.random.default_rng(4)
+    n = 600
+    mass = np.sort(np.exp(r.uniform(np.log(0.5), np.log(5000.0), n)))
+    d0 = np.exp(r.uniform(np.log(0.5), np.log(40.0), n))
+    args = (d0, d0 * r.uniform(0.7, 1.5, n), r.uniform(0.4, 0.9, n) * np.pi / 4 * d0**2,
+            r.uniform(0.0, 0.3, n), mass, 1.225 * r.uniform(0.2, 1.0, n),
+            r.uniform(5.0, 150.0, n))
+    before = numba.get_parallel_chunksize()
+    blocks = fmb.fill_time_many(*args, backend="numba")
+    assert numba.get_parallel_chunksize() == before
+    monkeypatch.setattr(numba_kernel, "PARALLEL_BLOCK", 0)  # numba's equal shares
+    shares = fmb.fill_time_many(*args, backend="numba")
+    for k in blocks:
+        np.testing.assert_array_equal(blocks[k], shares[k])

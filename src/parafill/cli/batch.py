@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Any
@@ -29,6 +29,10 @@ SchedulerOption = Annotated[
 ChunkOption = Annotated[int | None, typer.Option(
     "--chunk-size", help="Rows per task (default: 20000, or 50 with a per-row method).",
     min=1)]
+#: Blocks the reader may parse ahead of the chunks being solved: while the interpreter
+#: loads numba and the kernels (about a second, on one core) the other core reads this
+#: many blocks; memory stays bounded by READ_AHEAD blocks of --chunk-size rows.
+READ_AHEAD = 8
 PlotOption = Annotated[Path | None, typer.Option("--plot", help="Directory for PNG figures.")]
 
 
@@ -143,6 +147,8 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
 
     from ..io.tables import (
         check_table_output,
+        iter_table_blocks,
+        prefetch,
         read_header,
         read_table,
         table_format,
@@ -164,12 +170,19 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
     check_columns(pd.DataFrame(columns=read_header(cases_file)))
     check_table_output(output, [cases_file])
     workers = _parallel(workers, scheduler, console)
+    stream = table_format(output, "-o") != "parquet" and streamable(names)
+    if stream:  # the reading starts now, on its own thread, beside the imports below
+        size = chunk_size or default_chunk_size(names)
+        blocks = prefetch(iter_table_blocks(cases_file, size), ahead=READ_AHEAD)
     if workers is None and scheduler is None:  # the chunks run here: load what they need
         kernel_backend()  # (numba and the mass-balance kernel) before the collector resumes
-    if table_format(output, "-o") != "parquet" and streamable(names):
-        size = chunk_size or default_chunk_size(names)
+    if stream:
         settled()
-        rows, failed, backend = _stream(cases_file, output, names, size, workers, scheduler)
+        try:
+            rows, failed, backend = _stream(cases_file, blocks, output, names, workers,
+                                            scheduler)
+        finally:
+            blocks.close()
         note = f", [red]{failed} with an error (see the 'error' column)[/red]" if failed else ""
         console.print(f"{rows} cases -> {user_text(output)}{note}{_backend_note(backend)}")
         return
@@ -185,16 +198,16 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
     _summary(table, console, f"cases -> {output}")
 
 
-def _stream(cases_file: Path, output: Path, methods: tuple[str, ...], chunk_size: int,
+def _stream(cases_file: Path, blocks: Iterable[Any], output: Path, methods: tuple[str, ...],
             workers: int | None, scheduler: str | None) -> tuple[int, int, str | None]:
-    """Read, run and write block by block into a temporary file renamed onto ``output``
-    at the end; (rows, rows with an error, kernel backends)."""
-    from ..io.tables import iter_table_blocks, prefetch, table_writer
+    """Run and write ``blocks`` (of ``cases_file``) block by block into a temporary file
+    renamed onto ``output`` at the end; (rows, rows with an error, kernel backends)."""
+    from ..io.tables import table_writer
     from ..many.batch import BACKEND_ATTR, iter_batch
 
     total = _count_rows(cases_file)
-    results = iter_batch(prefetch(iter_table_blocks(cases_file, chunk_size)), methods,
-                         workers=workers, scheduler=scheduler, progress=True, total=total)
+    results = iter_batch(blocks, methods, workers=workers, scheduler=scheduler,
+                         progress=True, total=total)
     rows = failed = 0
     backends: set[str] = set()
     with table_writer(output, [cases_file]) as append:

@@ -165,43 +165,70 @@ def read_table(path: str | os.PathLike[str], field: str = "cases file") -> pd.Da
     return pd.concat(blocks, axis=0, ignore_index=True)
 
 
-def prefetch(blocks: Iterable[pd.DataFrame], ahead: int = 2) -> Iterator[pd.DataFrame]:
+def prefetch(blocks: Iterable[pd.DataFrame], ahead: int = 2) -> Prefetched:
     """``blocks`` read on a background thread, up to ``ahead`` blocks ahead (the
     parsing releases the GIL, so it overlaps the computation); its errors are raised
-    here, in order. Closing the iterator stops the thread."""
-    import queue
-    import threading
+    here, in order. The reading starts at the call, before the first block is asked
+    for (so it overlaps whatever the caller does first, e.g. importing the kernels).
+    Closing the iterator (or dropping it) stops the thread."""
+    return Prefetched(blocks, ahead)
 
-    items: queue.Queue[tuple[str, Any]] = queue.Queue(maxsize=ahead)
-    stop = threading.Event()
 
-    def produce() -> None:
+class Prefetched:
+    """The iterator :func:`prefetch` returns: a reader thread filling a bounded queue."""
+
+    def __init__(self, blocks: Iterable[pd.DataFrame], ahead: int) -> None:
+        import queue
+        import threading
+
+        self._items: queue.Queue[tuple[str, Any]] = queue.Queue(maxsize=ahead)
+        self._stop = threading.Event()
+        self._done = False
+        self._thread = threading.Thread(target=self._produce, args=(blocks,),
+                                        name="parafill-reader", daemon=True)
+        self._thread.start()
+
+    def _produce(self, blocks: Iterable[pd.DataFrame]) -> None:
+        import queue
+
+        def put(item: tuple[str, Any]) -> bool:
+            while not self._stop.is_set():
+                try:
+                    self._items.put(item, timeout=0.1)
+                    return True
+                except queue.Full:
+                    continue
+            return False
+
         try:
             for block in blocks:
-                while not stop.is_set():
-                    try:
-                        items.put(("block", block), timeout=0.1)
-                        break
-                    except queue.Full:
-                        continue
-                if stop.is_set():
+                if not put(("block", block)):
                     return
-            items.put(("end", None))
+            put(("end", None))
         except BaseException as exc:  # handed to the consumer, raised there
-            items.put(("error", exc))
+            put(("error", exc))
 
-    thread = threading.Thread(target=produce, name="parafill-reader", daemon=True)
-    thread.start()
-    try:
-        while True:
-            kind, value = items.get()
-            if kind == "end":
-                return
-            if kind == "error":
-                raise value
-            yield value
-    finally:
-        stop.set()
+    def __iter__(self) -> Prefetched:
+        return self
+
+    def __next__(self) -> pd.DataFrame:
+        if self._done:
+            raise StopIteration
+        kind, value = self._items.get()
+        if kind == "block":
+            return value
+        self.close()
+        if kind == "error":
+            raise value
+        raise StopIteration
+
+    def close(self) -> None:
+        """Stop the reader thread (the blocks not yet taken are dropped)."""
+        self._done = True
+        self._stop.set()
+
+    def __del__(self) -> None:
+        self._stop.set()
 
 
 def iter_table_blocks(path: str | os.PathLike[str], rows: int | None,

@@ -18,6 +18,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
+from ..numba_views import borrowed as _borrowed
 from . import batch as fmb
 from . import batch_ode as ode
 from .numba_steps import (
@@ -25,6 +26,7 @@ from .numba_steps import (
     CDS,
     CV,
     D0,
+    N_CASE,
     N_INPUTS,
     RHO,
     TF,
@@ -33,6 +35,7 @@ from .numba_steps import (
     G,
     M,
     added_mass,
+    case_constants,
     case_vector,
     force_and_slope,
     inflow_factor,
@@ -321,8 +324,11 @@ def _refine_slot(form: int, P: Any, c: Any, peak_rtol: float, best_f: float,
 
 
 @njit(**_JIT)
-def solve_one(form: int, P: Any, S: Any, nodes: Any, weights: Any, out: Any) -> int:
-    """mass_balance.batch.search_fill_time and the outputs for one case (out[0:6])."""
+def solve_one(form: int, P: Any, S: Any, nodes: Any,
+              weights: Any) -> tuple[int, float, float, float, float, float, float]:
+    """mass_balance.batch.search_fill_time and the outputs for one case: (status, t_f,
+    fill distance, v(t_f), peak force, its time, shock factor), NaN unless status 0."""
+    nan = math.nan
     t_inf, t0, slope = fill_time_estimates(P, nodes, weights, S[3])
     status, t_f, t_eval, y, pk = newton(form, P, t0, 0.0, math.inf, S, slope)
     if status == 2:
@@ -331,30 +337,30 @@ def solve_one(form: int, P: Any, S: Any, nodes: Any, weights: Any, out: Any) -> 
             status, t_f, t_eval, y, pk = newton(form, P, math.sqrt(lo * hi), lo, hi, S,
                                                 slope)
     if status != 0:
-        return 2 if status == _FAILED_INTEGRATION else status
+        return (2 if status == _FAILED_INTEGRATION else status), nan, nan, nan, nan, nan, nan
     P[TF] = t_eval  # y and pk belong to the trial at t_eval
-    out[0] = t_f
-    out[1] = y[2] * t_f / t_eval
-    out[2] = y[0] / (P[M] + added_mass(form, P, 1.0)[0])
     f_peak, u_peak = refine_peak(form, P, pk, S[6])
-    out[3] = f_peak
-    out[4] = u_peak * u_peak * t_f
-    out[5] = f_peak / (0.5 * P[RHO] * P[VL] ** 2 * P[CDS])
-    return 0
+    return (0, t_f, y[2] * t_f / t_eval, y[0] / (P[M] + added_mass(form, P, 1.0)[0]),
+            f_peak, u_peak * u_peak * t_f, f_peak / (0.5 * P[RHO] * P[VL] ** 2 * P[CDS]))
 
 
 @njit(parallel=True, nogil=True, **_JIT)
 def solve_all(form: int, params: Any, S: Any, nodes: Any, weights: Any, out: Any,
               status: Any) -> None:
     """solve_one over all cases, in parallel (numba.prange): params (N_INPUTS, n) in,
-    out (6, n) and status (n) written, out NaN where the status is not 0."""
+    out (6, n) and status (n) written, out NaN where the status is not 0. Each case
+    works on owner-less views (solve.numba_views: no reference counting)."""
+    S_, nodes_, weights_ = _borrowed(S), _borrowed(nodes), _borrowed(weights)
     for i in prange(params.shape[1]):
-        P = case_vector(form, params[:, i])
-        code = solve_one(form, P, S, nodes, weights, out[:, i])
-        status[i] = code
-        if code != 0:
-            for j in range(out.shape[0]):
-                out[j, i] = np.nan
+        owner = np.empty(N_CASE)
+        P = _borrowed(owner)
+        for j in range(N_INPUTS):
+            P[j] = params[j, i]
+        case_constants(form, P)
+        r = solve_one(form, P, S_, nodes_, weights_)
+        status[i] = r[0]
+        out[0, i], out[1, i], out[2, i] = r[1], r[2], r[3]
+        out[3, i], out[4, i], out[5, i] = r[4], r[5], r[6]
 
 
 def solve_numba(pr: ode.Params, st: ode.FastSettings) -> dict[str, np.ndarray]:

@@ -50,6 +50,13 @@ def case_vector(form: int, inputs: Any) -> Any:
     """The per-case vector (layout above) from the 9 inputs D0 .. G; TF is set to 0."""
     P = np.empty(N_CASE)
     P[:N_INPUTS] = inputs
+    case_constants(form, P)
+    return P
+
+
+@njit(**_JIT)
+def case_constants(form: int, P: Any) -> None:
+    """P[TF] = 0 and the per-case constants (layout above) from the inputs P[D0 .. G]."""
     P[TF] = 0.0
     P[KD] = 0.5 * P[RHO] * P[CDS]
     P[AK] = (LINEAR_COEFFICIENT if form == 0 else 1.0) * P[RHO] * P[D0] ** 3
@@ -57,7 +64,6 @@ def case_vector(form: int, inputs: Any) -> Any:
     P[L2] = 2.0 * P[LS]
     P[C2] = 2.0 * P[C]
     P[MG] = P[M] * P[G]
-    return P
 
 
 @njit(**_JIT)

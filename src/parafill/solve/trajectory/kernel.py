@@ -28,6 +28,8 @@ from typing import Any
 import numpy as np
 from numba import njit, prange
 
+from ..numba_views import borrowed as _borrowed
+from ..numba_views import slab as _slab
 from .kernel_model import (
     _area,
     _descent_closed,
@@ -42,7 +44,6 @@ from .kernel_model import (
 )
 from .kernel_steps import (
     _JIT,
-    _borrowed,
     _components,
     _edge_peak,
     _err,
@@ -52,7 +53,6 @@ from .kernel_steps import (
     _kink_crossing_possible,
     _make_dense,
     _root,
-    _slab,
     _state_in,
     _step,
     _track,
@@ -112,7 +112,7 @@ def solve_case(P0: Any, ST0: Any, S0: Any, bx0: Any, bc0: Any, kinks0: Any, out0
     settings; writes out[NOUT] and stage_tf[stages] (one_case._integrate, then
     summary.build_result, for the scalars); work: a zeroed vector of WORK floats, the
     case's state and scratch (every array is used through an owner-less view,
-    kernel_steps._borrowed)."""
+    solve.numba_views)."""
     P, ST, S = _borrowed(P0), _borrowed(ST0), _borrowed(S0)
     bx, bc, kinks = _borrowed(bx0), _borrowed(bc0), _borrowed(kinks0)
     out, stage_tf = _borrowed(out0), _borrowed(stage_tf0)

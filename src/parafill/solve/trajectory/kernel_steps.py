@@ -9,9 +9,7 @@ import math
 from typing import Any
 
 import numpy as np
-from numba import carray, njit, types
-from numba.core import cgutils
-from numba.extending import intrinsic
+from numba import njit
 
 from ..mass_balance.batch_ode import _tableau
 from .kernel_model import _event, _force_ph, _rates, _steady_parts
@@ -29,39 +27,6 @@ def _dense_tableau() -> tuple[Any, ...]:
 
 _AX, _CX, _DD = (np.ascontiguousarray(a, dtype=np.float64) for a in _dense_tableau())
 _JIT: dict[str, Any] = {"cache": True, "error_model": "numpy"}
-
-# ---------------------------------------------------------------- borrowed arrays
-# Every call that takes an array increfs and decrefs its owner (an atomic operation
-# each); with six arrays a call, right-hand sides spent more time on reference counts
-# than on arithmetic. Inside a case the kernel works on views without an owner
-# (numba.carray over the same memory, whose reference counts are no-ops): the owners
-# are the caller's arrays and one work vector per case, alive for the whole case.
-
-
-@intrinsic
-def _address(typingctx: Any, addr: Any) -> Any:
-    """An integer address as a void pointer (for numba.carray)."""
-    sig = types.voidptr(addr)
-
-    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
-        return builder.inttoptr(args[0], cgutils.voidptr_t)
-
-    return sig, codegen
-
-
-@njit(**_JIT)
-def _borrowed(a: Any) -> Any:
-    """a (float64, C-contiguous) as a view without an owner: valid while a lives."""
-    return carray(_address(a.ctypes.data), a.shape, np.float64)  # type: ignore[call-arg]
-
-
-@njit(**_JIT)
-def _slab(work: Any, offset: int, shape: Any) -> Any:
-    """An owner-less (shape) view of the float64 vector work from element offset
-    (valid while work lives)."""
-    return carray(_address(work.ctypes.data + 8 * offset), shape,  # type: ignore[call-arg]
-                  np.float64)
-
 
 #: The state's components in the order they are integrated: a straight-down case
 #: (cur[7] not NaN, kernel_model._rates) integrates only the first three, p, h and s:
