@@ -185,3 +185,41 @@ def test_the_help_gives_the_default_chunk_size():
     result = CliRunner().invoke(app, ["batch", "--help"])
     assert result.exit_code == 0
     assert f"default: {DEFAULT_CHUNK_SIZE}" in " ".join(result.output.split())
+
+
+def test_the_reader_starts_at_the_call_reads_ahead_boundedly_and_stops_on_close() -> None:
+    """prefetch reads before the first block is asked for (beside the kernels' loading),
+    at most ``ahead`` blocks (plus the one waiting to be queued), raises the reader's
+    error at its turn, and close() stops the thread."""
+    import threading
+    import time
+
+    made: list[int] = []
+    started = threading.Event()
+
+    def blocks(n: int, fail_at: int | None = None):  # type: ignore[no-untyped-def]
+        for k in range(n):
+            started.set()
+            if k == fail_at:
+                raise InputError("cases file", "x.csv", "cannot be read from line 3 on")
+            made.append(k)
+            yield pd.DataFrame({"k": [k]})
+
+    reader = tables.prefetch(blocks(100), ahead=3)
+    assert started.wait(5.0)  # nothing asked for yet
+    time.sleep(0.3)
+    assert 3 <= len(made) <= 5  # bounded: the queue, and one block waiting to go in
+    assert int(next(reader)["k"].iloc[0]) == 0
+    reader.close()
+    time.sleep(0.3)
+    stopped_at = len(made)
+    time.sleep(0.3)
+    assert len(made) == stopped_at < 100
+    with pytest.raises(StopIteration):
+        next(reader)
+
+    made.clear()
+    failing = tables.prefetch(blocks(5, fail_at=2), ahead=2)
+    assert [int(b["k"].iloc[0]) for b in (next(failing), next(failing))] == [0, 1]
+    with pytest.raises(InputError, match="line 3"):
+        next(failing)
