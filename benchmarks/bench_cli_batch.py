@@ -76,12 +76,21 @@ def batch_rows(n: int, seed: int, typed: bool) -> pd.DataFrame:
     return frame
 
 
+def child_env(**extra: str) -> dict[str, str]:
+    """The environment of a timed child: this one without PYTHONDONTWRITEBYTECODE, so
+    that, as on a machine where it is not set (or after ``pip install``, which compiles
+    the bytecode), Python caches parafill's bytecode on the warm-up run instead of
+    compiling every module again in each timed run (about 0.1 s a run, measured)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    return {**env, **extra}
+
+
 def cli_run(args: list[str]) -> tuple[float, float]:
     """(wall s, CPU s of the child) of one ``python -m parafill`` run."""
     before = os.times()
     t = time.perf_counter()
     done = subprocess.run([sys.executable, "-m", "parafill", *args], capture_output=True,
-                          text=True)
+                          text=True, env=child_env())
     wall = time.perf_counter() - t
     after = os.times()
     if done.returncode != 0:
@@ -176,7 +185,7 @@ def phase_times(path: Path, methods: list[str], chunk_size: int | None = None) -
     """Print the CPU time of each phase of a batch run (see the module docstring)."""
     import json
 
-    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+    env = child_env(NUMBA_NUM_THREADS="1")
     args = [sys.executable, __file__, "--phases-child", str(path), *methods]
     if chunk_size:
         args += ["--chunk-size", str(chunk_size)]
@@ -275,6 +284,7 @@ def main(argv: list[str] | None = None) -> None:
         typed_rows = args.typed_rows or args.rows
         batch_rows(typed_rows, args.seed, typed=True).to_csv(typed, index=False)
         cli_run(["batch", str(plain), "-o", str(out), "-m", "mass_balance"])  # warm caches
+        cli_run(["batch", str(typed), "-o", str(out)])  # (bytecode, numba) of both runs
         results["CLI mass_balance"] = time_cli(
             "mass_balance only", ["batch", str(plain), "-o", str(out), "-m", "mass_balance"],
             args.rows, args.repeats)

@@ -51,7 +51,7 @@ class FastSettings:
 
     rtol: float = 1e-9
     rtol_none: float = 1e-11
-    rtol_loose: float = 1e-5
+    rtol_loose: float = 1e-3
     newton_rtol: float = 1e-7
     max_newton: int = 40
     max_fill_time_s: float = 1.0e5
