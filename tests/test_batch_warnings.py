@@ -8,6 +8,7 @@ import math
 from typing import Any
 
 import numpy as np
+import pandas as pd
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -54,7 +55,8 @@ def _predicted(row: dict[str, Any], methods: tuple[str, ...]) -> tuple[list[str]
     for name in methods:
         if name in pred.results:
             result = pred.results[name]
-            warnings += [f"{name}: {m}" for m in result.warnings]
+            caveat = registry.REGISTRY[name].caveat  # stated once a run in a batch
+            warnings += [f"{name}: {m}" for m in result.warnings if m != caveat]
             flags += [f"{name}: {m}" for m in registry.REGISTRY[name].flags(
                 pred.case, result, pred.results)]
     return warnings, flags
@@ -63,27 +65,27 @@ def _predicted(row: dict[str, Any], methods: tuple[str, ...]) -> tuple[list[str]
 #: One case per flag (and cases without the condition): the flags predict adds (a
 #: substring of each, "" for none), by method.
 CASES = [
-    # the seed model's peak force on every row; the three-stage model off ringslot
-    pytest.param({**UNTYPED}, ALL, {"mass_balance": ["peak_force_N ("],
+    # the three-stage model off ringslot (the seed model's caveat is no row flag)
+    pytest.param({**UNTYPED}, ALL, {"mass_balance": [],
                                     "three_stage": ["a canopy of no given type"]},
                  id="untyped"),
     pytest.param({**C9, "canopy_type": "ringslot"}, ALL,
-                 {"mass_balance": ["peak_force_N (", "the catalogue's n = 14 for ringslot"],
+                 {"mass_balance": ["the catalogue's n = 14 for ringslot"],
                   "three_stage": []}, id="ringslot"),
     pytest.param({**UNTYPED, "initial_stage_coefficient": 20.0}, ("three_stage",),
                  {"three_stage": []}, id="own-three-stage-fit"),
     # the seed model's n_eff against the case's n and the catalogue's n
     pytest.param({**UNTYPED, "fill_constant": 40.0}, ("mass_balance", "knacke"),
-                 {"mass_balance": ["peak_force_N (", "times the case's fill_constant n = 40"],
+                 {"mass_balance": ["times the case's fill_constant n = 40"],
                   "knacke": []}, id="n-eff-vs-case-n"),
     pytest.param({**UNTYPED, "fill_constant": 3.0}, ("mass_balance",),
-                 {"mass_balance": ["peak_force_N ("]}, id="n-eff-close-to-case-n"),
+                 {"mass_balance": []}, id="n-eff-close-to-case-n"),
     pytest.param({**C9, "canopy_type": "flat-circular", "effective_porosity": 0.1},
                  ("mass_balance", "three_stage"),
-                 {"mass_balance": ["peak_force_N (", "the catalogue's n = 8 for flat-circular"],
+                 {"mass_balance": ["the catalogue's n = 8 for flat-circular"],
                   "three_stage": ["a flat-circular canopy"]}, id="n-eff-vs-catalogue-n"),
     pytest.param({**C9, "canopy_type": "flat-circular", "effective_porosity": 0.15},
-                 ("mass_balance",), {"mass_balance": ["peak_force_N ("]},
+                 ("mass_balance",), {"mass_balance": []},
                  id="n-eff-close-to-catalogue-n"),
     # Knacke's low-speed form: the trajectory says why its fill time differs
     pytest.param({**C9, "canopy_type": "flat-circular", "velocity_m_s": 30.0},
@@ -120,6 +122,31 @@ def test_a_batch_row_carries_the_flags_predict_gives(row: dict[str, Any],
         assert own[len(own) - len(mine):] == mine, (name, own)
     # here the batch's warnings are predict's, message for message, in predict's order
     assert got == warnings
+
+
+def test_a_caveat_is_said_once_a_run_not_on_every_row(tmp_path: Any) -> None:
+    """The seed model's caveat (its peak force is no opening load) is in predict's
+    warnings, in the batch table's attrs and the command's summary, once; not in the
+    warnings column (it would be on every row: 0.4 s of a 300,000-row run)."""
+    from typer.testing import CliRunner
+
+    from parafill.cli import app
+
+    caveat = registry.REGISTRY["mass_balance"].caveat
+    assert caveat is not None and "not an opening load" in caveat
+    pred = predict(_case({**UNTYPED}), ("mass_balance",))
+    assert pred.results["mass_balance"].warnings[-1] == caveat  # no row flag here
+    frame = {k: [v, v] for k, v in UNTYPED.items()}
+    table = run_batch(frame, ("mass_balance", "three_stage"))
+    assert table.attrs["caveats"] == {"mass_balance": caveat}
+    assert not table["warnings"].fillna("").str.contains("not an opening load").any()
+    cases, out = tmp_path / "in.csv", tmp_path / "out.csv"
+    pd.DataFrame(frame).to_csv(cases, index=False)
+    done = CliRunner().invoke(app, ["batch", str(cases), "-o", str(out), "-m", "mass_balance"])
+    assert done.exit_code == 0, done.output
+    said = " ".join(done.output.split())
+    assert said.count("note (mass_balance, every row): peak_force_N is the drag") == 1
+    assert "not an opening load" not in out.read_text()
 
 
 def test_the_ground_first_row_names_the_planned_fill_time() -> None:
@@ -163,7 +190,7 @@ def test_flags_on_many_rows_match_predict_row_by_row() -> None:
 
 def _looks_like_a_flag(message: str) -> bool:
     return any(part in message for part in (
-        ": peak_force_N (", "effective fill constant n_eff", "three-stage coefficients",
+        "peak_force_N is the drag", "effective fill constant n_eff", "three-stage coefficients",
         ": its fill time (", "the case is reefed"))
 
 
@@ -288,6 +315,6 @@ def test_the_seed_model_batch_warnings_name_speed_and_angle() -> None:
     texts = run_batch(frame, ["mass_balance"])["warnings"].tolist()
     assert "v_L = 150 m/s is above Mach 0.3" in texts[0]
     assert "flight_path_angle = 45 deg" in texts[0]
-    assert "Mach" not in texts[1] and "flight_path_angle" not in texts[1]
+    assert not isinstance(texts[1], str)  # no warning on this row (missing: NaN)
     assert "v_L = 120 m/s is above Mach 0.3" in texts[2]
     assert "below the steady descent rate" in texts[3]

@@ -68,7 +68,11 @@ class Method:
     input or a failed solve); run_array: the vectorised runner or None; result_type:
     the result's class; flags(case, result, results): validity notes added to the
     result's warnings after every method has run; array_flags: the same flags on arrays
-    (what the batch adds to its warnings column), or None.
+    (what the batch adds to its warnings column), or None; caveat: a statement about
+    every result of the method, not a condition of a case (predict adds it to the
+    result's warnings before the flags; a batch, sweep or Monte Carlo run states it
+    once, in its table's ``attrs["caveats"]`` and the command's summary, rather than on
+    every row of its warnings column), or None.
     """
 
     name: str
@@ -81,6 +85,7 @@ class Method:
     result_type: type[MethodResult]
     flags: Flags = no_flags
     array_flags: ArrayFlags | None = None
+    caveat: str | None = None
 
 
 #: Every method, in the order predict and compare show them.
@@ -225,15 +230,19 @@ def _reefed_flags(notes: Notes, inputs: CaseArrays, ran: BoolArray, method: str)
         "from line stretch, not the reefed opening (see drag_area_growth for the stages)"))
 
 
+#: The seed model's caveat (Method.caveat): true of every result, so stated once a run.
+MASS_BALANCE_CAVEAT = (
+    "peak_force_N is the drag of a canopy whose drag area only grows to (C_D S)max, with "
+    "no overinflation: it is not an opening load and is below measured ones "
+    "(docs/seed-model.md, 'No overinflation'); size hardware by pflanz or drag_area_growth")
+
+
 def mass_balance_flags(inputs: CaseArrays, own: ArrayOutput,
                        outputs: Mapping[str, ArrayOutput]) -> Notes:
-    """The peak force is no opening load; n_eff against the handbook n; reefing."""
+    """n_eff against the handbook n; reefing. (That the peak force is no opening load is
+    the method's caveat, MASS_BALANCE_CAVEAT.)"""
     notes = Notes(inputs.n)
     ran = own.ran
-    notes.warn(ran, "peak_force_N ({:.4g} N) is the drag of a canopy whose drag area only "
-               "grows to (C_D S)max, with no overinflation: it is not an opening load and is "
-               "below measured ones (docs/seed-model.md, 'No overinflation'); size hardware "
-               "by pflanz or drag_area_growth", own.columns["peak_force_N"])
     n_ref = inputs.values["canopy.fill_constant"]
     n_eff = own.columns["effective_fill_constant"]
     limit = FILL_CONSTANT_RATIO_WARNING
@@ -369,7 +378,7 @@ register(Method(
     missing=missing_mass_balance, run=run_mass_balance,
     run_array=None,  # the batch runs it by its own kernel (parafill.solve.mass_balance.batch)
     result_type=MassBalanceResult, flags=flags_mass_balance,
-    array_flags=mass_balance_flags))
+    array_flags=mass_balance_flags, caveat=MASS_BALANCE_CAVEAT))
 register(Method(
     name="empirical", title="Empirical fill time from the geometric porosity (paper Eq 22)",
     doc="docs/seed-model.md", needs="geometric_porosity",

@@ -120,7 +120,9 @@ def predict(case: Case, methods: Iterable[str] | None = None, strict: bool = Fal
             continue
         pred.results[name] = result
     for name, result in list(pred.results.items()):
-        notes = REGISTRY[name].flags(case, result, pred.results)
+        method = REGISTRY[name]
+        notes = [*([method.caveat] if method.caveat else []),
+                 *method.flags(case, result, pred.results)]
         if notes:
             pred.results[name] = replace(result, warnings=(*result.warnings, *notes))
     return pred

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Any
@@ -41,6 +41,16 @@ def _summary(table: Any, console: Console, what: str) -> None:
     failed = int(table["error"].notna().sum())
     note = f", [red]{failed} with an error (see the 'error' column)[/red]" if failed else ""
     console.print(f"{len(table)} {what}{note}{_backend_note(table.attrs.get('backend'))}")
+    print_caveats(table.attrs.get("caveats", {}), console)
+
+
+def print_caveats(caveats: Mapping[str, str], console: Console) -> None:
+    """Each method's caveat (true of every row, so not in the warnings column), once."""
+    from .output import user_text
+
+    for method, text in caveats.items():
+        console.print(f"[yellow]note ({method}, every row):[/yellow] {user_text(text)}",
+                      markup=True, highlight=False)
 
 
 def _backend_note(backend: str | None) -> str:
@@ -155,6 +165,7 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
         write_table,
     )
     from ..many.batch import (
+        caveats,
         check_columns,
         check_methods,
         default_chunk_size,
@@ -185,6 +196,7 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
             blocks.close()
         note = f", [red]{failed} with an error (see the 'error' column)[/red]" if failed else ""
         console.print(f"{rows} cases -> {user_text(output)}{note}{_backend_note(backend)}")
+        print_caveats(caveats(names), console)
         return
     if scheduler is not None:
         from ..many.distributed import connect
@@ -316,6 +328,7 @@ def montecarlo_cmd(
         print_json(result.to_dict())
     else:
         print_montecarlo(result, Console())
+    print_caveats(result.table.attrs.get("caveats", {}), console)
     if plot is not None:
         for path in plot_histograms(result, plot):
             console.print(str(path))

@@ -387,11 +387,22 @@ def run_chunk(frame: pd.DataFrame, methods: tuple[str, ...]) -> pd.DataFrame:
     added = pd.DataFrame(results, index=frame.index)
     out = pd.concat([frame, added], axis=1)
     out.attrs[BACKEND_ATTR] = kernel_backend()
+    out.attrs[CAVEATS_ATTR] = caveats(methods)
     return out
 
 
 #: Key of a result table's ``attrs``: the backend of the compiled kernels that ran it.
 BACKEND_ATTR = "backend"
+#: Key of a result table's ``attrs``: method -> its caveat (methods.Method.caveat), for
+#: the methods that ran and have one; true of every row, so not in the warnings column.
+CAVEATS_ATTR = "caveats"
+
+
+def caveats(methods: Iterable[str]) -> dict[str, str]:
+    """method -> its caveat (Method.caveat), for those of ``methods`` that have one."""
+    from ..methods import REGISTRY
+
+    return {m: c for m in methods if (c := REGISTRY[m].caveat)}
 
 
 def kernel_backend() -> str:
@@ -409,8 +420,11 @@ def _joined(parts: Iterable[pd.DataFrame]) -> pd.DataFrame:
     parts = list(parts)
     backends = sorted({str(p.attrs.get(BACKEND_ATTR)) for p in parts
                        if p.attrs.get(BACKEND_ATTR)})
+    notes: dict[str, str] = {}
+    for p in parts:
+        notes.update(p.attrs.get(CAVEATS_ATTR, {}))
     table = pd.concat(parts, axis=0)
-    table.attrs = {BACKEND_ATTR: ", ".join(backends) or kernel_backend()}
+    table.attrs = {BACKEND_ATTR: ", ".join(backends) or kernel_backend(), CAVEATS_ATTR: notes}
     return table
 
 
@@ -449,7 +463,10 @@ def run_batch(
 
     Returns the input rows (same index) with ``<method>.<json key>`` columns appended,
     then ``warnings`` and ``error`` (None where the row had none); ``attrs["backend"]``
-    names the backend of the compiled kernels ('numba' or 'numpy'). An ``error`` column
+    names the backend of the compiled kernels ('numba' or 'numpy'), ``attrs["caveats"]``
+    each method's caveat (true of every row, so stated there once rather than in each
+    row's warnings: e.g. that the seed model's peak force is no opening load). An
+    ``error`` column
     in ``cases`` (the table reader's message for a malformed row) is carried over:
     such rows are not run. ``workers`` above the CPUs there are is capped, with a
     RuntimeWarning.
