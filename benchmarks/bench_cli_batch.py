@@ -12,6 +12,9 @@ one run, as medians over --repeats:
   each figure above to it;
 - the CPU time (user + sys) of each CLI run beside its wall time: on a machine shared
   with other work the wall time moves with the load, the CPU time much less;
+- each timed child runs without PYTHONDONTWRITEBYTECODE (:func:`child_env`), after a
+  warm-up run of each command, so parafill's bytecode and numba's machine code are
+  cached as on a user's machine;
 - the CPU time of each phase of a run (``--phases``, on by default), in a fresh
   process with one kernel thread, the phases one after another rather than
   overlapped: start-up (interpreter and imports), importing the kernels' modules
