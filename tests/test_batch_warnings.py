@@ -149,6 +149,26 @@ def test_a_caveat_is_said_once_a_run_not_on_every_row(tmp_path: Any) -> None:
     assert "not an opening load" not in out.read_text()
 
 
+def test_sweep_and_montecarlo_state_the_caveat_once(tmp_path: Any) -> None:
+    from importlib.resources import files
+
+    from typer.testing import CliRunner
+
+    from parafill.cli import app
+
+    case = tmp_path / "c9.toml"
+    text = files("parafill.examples").joinpath("c9.toml").read_text(encoding="utf-8")
+    spread = 'mass = { distribution = "normal", mean = 90.0, std = 5.0 }'
+    case.write_text(f"{text}\n[uncertainty]\n{spread}\n", encoding="utf-8")
+    runs = (["sweep", str(case), "--vary", "velocity=20:40:3", "-o", str(tmp_path / "s.csv")],
+            ["montecarlo", str(case), "-n", "4", "--seed", "1"])
+    for args in runs:
+        done = CliRunner().invoke(app, [*args, "-m", "mass_balance"])
+        assert done.exit_code == 0, done.output
+        said = " ".join(done.output.split())
+        assert said.count("note (mass_balance, every row): peak_force_N is the drag") == 1, args
+
+
 def test_the_ground_first_row_names_the_planned_fill_time() -> None:
     """Ground before the opening: no fill time, so the note quotes the stage's planned
     t_f = n D0/v_L (n = 8 for flat-circular, Knacke's linear form)."""
