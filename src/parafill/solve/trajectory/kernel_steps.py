@@ -277,23 +277,31 @@ def _root(P: Any, cur: Any, kind: int, t0: float, y0: Any, t1: float, S: Any, D:
     for _ in range(100):
         if b - a <= 1e-13 * max(abs(b), 1.0):
             break
-        c = (a * fb - b * fa) / (fb - fa)
-        if not a < c < b:
-            c = 0.5 * (a + b)
+        c = _illinois_point(a, fa, b, fb)
         fc = _event(P, cur, kind, c, _state_in(D, c, ys), S, bx, bc)
         if fc == 0.0:
             return c
-        if (fc > 0.0) == (fa > 0.0):
-            a, fa = c, fc
-            if side == -1:
-                fb *= 0.5
-            side = -1
-        else:
-            b, fb = c, fc
-            if side == 1:
-                fa *= 0.5
-            side = 1
+        a, fa, b, fb, side = _illinois_keep(a, fa, b, fb, side, c, fc)
     return b
+
+
+@njit(**_JIT)
+def _illinois_point(a: float, fa: float, b: float, fb: float) -> float:
+    """The Illinois method's next point: regula falsi in the bracket (a, b), or its
+    midpoint where that falls outside (or is NaN)."""
+    c = (a * fb - b * fa) / (fb - fa)
+    return c if a < c < b else 0.5 * (a + b)
+
+
+@njit(**_JIT)
+def _illinois_keep(a: float, fa: float, b: float, fb: float, side: int, c: float,
+                   fc: float) -> tuple[float, float, float, float, int]:
+    """The bracket (a, fa, b, fb) and the side last replaced (-1 a, 1 b, 0 none) after
+    the point (c, fc), fc != 0: c replaces the end of fc's sign, and the other end's
+    value is halved when the same end is replaced twice running (Illinois)."""
+    if (fc > 0.0) == (fa > 0.0):
+        return c, fc, b, (0.5 * fb if side == -1 else fb), -1
+    return a, (0.5 * fa if side == 1 else fa), c, fc, 1
 
 
 @njit(**_JIT)
@@ -320,23 +328,12 @@ def _kink_crossing(D: Any, t0: float, h0: float, t1: float, h1: float,
         for _ in range(100):
             if b - a <= 1e-13 * max(abs(b), 1.0):
                 break
-            c = (a * fb - b * fa) / (fb - fa)
-            if not a < c < b:
-                c = 0.5 * (a + b)
+            c = _illinois_point(a, fa, b, fb)
             fc = _component(D, (c - D[8, 0]) / D[8, 1], 3) - kb
             if fc == 0.0:
                 a = b = c
                 break
-            if (fc > 0.0) == (fa > 0.0):
-                a, fa = c, fc
-                if side == -1:
-                    fb *= 0.5
-                side = -1
-            else:
-                b, fb = c, fc
-                if side == 1:
-                    fa *= 0.5
-                side = 1
+            a, fa, b, fb, side = _illinois_keep(a, fa, b, fb, side, c, fc)
         if math.isnan(best) or b < best:
             best = b
     return best
