@@ -183,7 +183,6 @@ class Prefetched:
 
         self._items: queue.Queue[tuple[str, Any]] = queue.Queue(maxsize=ahead)
         self._stop = threading.Event()
-        self._done = False
         self._thread = threading.Thread(target=self._produce, args=(blocks,),
                                         name="parafill-reader", daemon=True)
         self._thread.start()
@@ -212,7 +211,7 @@ class Prefetched:
         return self
 
     def __next__(self) -> pd.DataFrame:
-        if self._done:
+        if self._stop.is_set():
             raise StopIteration
         kind, value = self._items.get()
         if kind == "block":
@@ -224,7 +223,6 @@ class Prefetched:
 
     def close(self) -> None:
         """Stop the reader thread (the blocks not yet taken are dropped)."""
-        self._done = True
         self._stop.set()
 
     def __del__(self) -> None:
