@@ -264,7 +264,7 @@ def mass_balance_flags(inputs: CaseArrays, own: ArrayOutput,
 
 def flags_mass_balance(case: Case, result: Any, results: Mapping[str, Any]) -> list[str]:
     """:func:`mass_balance_flags` of one case."""
-    own = _one_row(result, ("peak_force_N", "effective_fill_constant"))
+    own = _one_row(result, ("effective_fill_constant",))
     return mass_balance_flags(CaseArrays.from_case(case), own, {}).row(0)
 
 
