@@ -251,7 +251,7 @@ def test_cli_batch_csv_and_parquet(tmp_path):
         result = runner.invoke(app, ["batch", str(cases), "-o", str(tmp_path / name),
                                      "-m", "mass_balance", "-m", "three_stage"])
         assert result.exit_code == 0, result.output
-    csv = pd.read_csv(tmp_path / "out.csv", float_precision="round_trip")
+    csv = pd.read_csv(tmp_path / "out.csv")  # pandas 3 reads floats back exactly
     parquet = pd.read_parquet(tmp_path / "out.parquet")
     assert len(csv) == 4
     np.testing.assert_array_equal(csv["mass_balance.fill_time_s"],

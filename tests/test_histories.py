@@ -106,7 +106,7 @@ def test_no_histories_is_an_input_error() -> None:
 @pytest.mark.parametrize("suffix", [".csv", ".parquet"])
 def test_file_round_trip_is_exact(pred: Prediction, tmp_path: Path, suffix: str) -> None:
     path = write_histories(pred, tmp_path / f"h{suffix}")
-    back = (pd.read_csv(path, float_precision="round_trip") if suffix == ".csv"
+    back = (pd.read_csv(path) if suffix == ".csv"  # exact in pandas 3
             else pd.read_parquet(path))
     expected = histories_table(pred)
     assert list(back.columns) == list(expected.columns)
