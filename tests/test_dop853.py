@@ -153,13 +153,41 @@ def test_no_scipy_file_is_read_by_path() -> None:
     assert "spec_from_file_location" not in source and "open(" not in source
 
 
-def test_the_mass_balance_steps_are_the_generated_ones() -> None:
-    """The written-out steps of the compiled mass-balance kernel are what
+@pytest.mark.parametrize("module", ["parafill.solve.mass_balance.numba_steps",
+                                    "parafill.solve.trajectory.kernel_dop853",
+                                    "parafill.solve.dop853_step"])
+def test_every_compiled_step_is_the_generated_one(module: str) -> None:
+    """The written-out DOP853 steps of the compiled kernels (mass balance, drag-area
+    growth, the generic step of the two-body kernel) are what
     parafill.solve.dop853_codegen generates from the tableau now (not edited by hand)."""
+    import importlib
     from pathlib import Path
 
     from parafill.solve import dop853_codegen as codegen
-    from parafill.solve.mass_balance import numba_steps
 
-    text = Path(numba_steps.__file__).read_text(encoding="utf-8")
-    assert codegen.pasted(text) == codegen.section()
+    path = Path(importlib.import_module(module).__file__ or "")
+    assert path == codegen.module_path(module)
+    text = path.read_text(encoding="utf-8")
+    assert codegen.pasted(text) == codegen.section(module)
+    assert text.count(codegen.BEGIN) == 1
+
+
+def test_the_tableau_is_stepped_only_by_generated_code() -> None:
+    """The modules of src/ that read the tableau: the generator, the modules with a
+    generated section (whose hand-written rest reads no stage weight), and the numpy
+    batch of the mass-balance model (vectorised over cases, not a compiled kernel)."""
+    from pathlib import Path
+
+    from parafill.solve import dop853_codegen as codegen
+
+    root = Path(codegen.__file__).resolve().parents[1]
+    generated = {codegen.module_path(m) for m in codegen.bodies()}
+    allowed = {*generated, root / "solve" / "dop853.py", root / "solve" / "dop853_codegen.py",
+               root / "solve" / "mass_balance" / "batch_ode.py"}
+    readers = {p for p in root.rglob("*.py") if "tableau()" in p.read_text(encoding="utf-8")}
+    assert readers <= allowed and generated <= readers
+    for path in generated:
+        text = path.read_text(encoding="utf-8")
+        rest = text.replace(codegen.pasted(text), "")
+        for name in ("_A[", "_B[", "_E3[", "_E5[", "_AX[", "_DD["):
+            assert name not in rest, (path, name)

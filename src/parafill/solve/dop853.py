@@ -1,7 +1,8 @@
 """The Dormand-Prince 8(5,3) Runge-Kutta method (DOP853): its tableau, for every
-DOP853 in parafill (the numpy mass-balance batch, and the compiled kernels: the generic
-step :mod:`parafill.solve.dop853_step`, the step generated for the mass-balance kernel
-by :mod:`parafill.solve.dop853_codegen`, the drag-area-growth kernel's loops).
+DOP853 in parafill (the numpy mass-balance batch, and the compiled kernels, whose steps
+:mod:`parafill.solve.dop853_codegen` generates from it: the mass-balance kernel's, the
+drag-area-growth kernel's and the generic step :mod:`parafill.solve.dop853_step` of the
+two-body kernel).
 
 Source: the DOP853 code of E. Hairer and G. Wanner (Universite de Geneve, version of
 25 April 1996 with small corrections of 4 March 2002), "an explicit Runge-Kutta method

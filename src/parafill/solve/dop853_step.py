@@ -21,13 +21,15 @@ kernel may integrate only some components of its state: ``comps[:nc]`` are the
 indices integrated (the others keep their value, and enter neither the error norm
 nor the dense output). K is a (16, n) work array: stages 1-13 of a step (row 12 the
 rate at the step's end, the next step's row 0), rows 13-15 the dense output's extra
-stages. The loops run over whole rows of the tableau, zeros included (as the kernels'
-own written-out loops do).
+stages.
 
-Used by the two-body kernel (:mod:`parafill.solve.two_body.kernel`). The
-drag-area-growth kernel keeps its own loops over the same tableau
-(solve.trajectory.kernel_steps says why: speed); the mass-balance kernel, on tuples,
-has its step generated from the tableau (:mod:`parafill.solve.dop853_codegen`).
+The step, the error norm and the dense output are generated from the tableau by
+:mod:`parafill.solve.dop853_codegen` (GENERIC_STEPS; each sum written out over the
+tableau's nonzero entries), as the steps of the mass-balance kernel
+(solve.mass_balance.numba_steps) and the drag-area-growth kernel
+(solve.trajectory.kernel_dop853) are. Used by the two-body kernel
+(:mod:`parafill.solve.two_body.kernel`); the drag-area-growth kernel takes its first
+step and its dense output's evaluation from here.
 """
 
 from __future__ import annotations
@@ -49,47 +51,93 @@ SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 JIT: dict[str, Any] = {"cache": True, "error_model": "numpy"}
 
 
+# BEGIN GENERATED DOP853 STEPS (parafill.solve.dop853_codegen; do not edit)
+
+
 @njit(inline="always", **JIT)
 def step(rates: Any, args: Any, t: float, y: Any, h: float, K: Any, ynew: Any, tmp: Any,
-         comps: Any, nc: int) -> None:
+        comps: Any, nc: int) -> None:
     """One DOP853 step of length h from (t, y), K[0] = rates at (t, y): ynew (the
     8th-order solution) and K[1:13] (K[12]: the rates at (t + h, ynew)); tmp: a work
     vector of the state's size (its entries outside comps[:nc] are left as they are)."""
-    for s in range(1, 12):
-        for c in range(nc):
-            i = comps[c]
-            acc = 0.0
-            for k in range(s):
-                acc += _A[s, k] * K[k, i]
-            tmp[i] = y[i] + h * acc
-        rates(args, t + _C[s] * h, tmp, K, s)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y[i] + h * (_A[1, 0] * K[0, i])
+    rates(args, t + _C[1] * h, tmp, K, 1)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y[i] + h * (_A[2, 0] * K[0, i] + _A[2, 1] * K[1, i])
+    rates(args, t + _C[2] * h, tmp, K, 2)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y[i] + h * (_A[3, 0] * K[0, i] + _A[3, 2] * K[2, i])
+    rates(args, t + _C[3] * h, tmp, K, 3)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y[i] + h * (_A[4, 0] * K[0, i] + _A[4, 2] * K[2, i] + _A[4, 3] * K[3, i])
+    rates(args, t + _C[4] * h, tmp, K, 4)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y[i] + h * (_A[5, 0] * K[0, i] + _A[5, 3] * K[3, i] + _A[5, 4] * K[4, i])
+    rates(args, t + _C[5] * h, tmp, K, 5)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y[i] + h * (_A[6, 0] * K[0, i] + _A[6, 3] * K[3, i] + _A[6, 4] * K[4, i] +
+                _A[6, 5] * K[5, i])
+    rates(args, t + _C[6] * h, tmp, K, 6)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y[i] + h * (_A[7, 0] * K[0, i] + _A[7, 3] * K[3, i] + _A[7, 4] * K[4, i] +
+                _A[7, 5] * K[5, i] + _A[7, 6] * K[6, i])
+    rates(args, t + _C[7] * h, tmp, K, 7)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y[i] + h * (_A[8, 0] * K[0, i] + _A[8, 3] * K[3, i] + _A[8, 4] * K[4, i] +
+                _A[8, 5] * K[5, i] + _A[8, 6] * K[6, i] + _A[8, 7] * K[7, i])
+    rates(args, t + _C[8] * h, tmp, K, 8)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y[i] + h * (_A[9, 0] * K[0, i] + _A[9, 3] * K[3, i] + _A[9, 4] * K[4, i] +
+                _A[9, 5] * K[5, i] + _A[9, 6] * K[6, i] + _A[9, 7] * K[7, i] +
+                _A[9, 8] * K[8, i])
+    rates(args, t + _C[9] * h, tmp, K, 9)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y[i] + h * (_A[10, 0] * K[0, i] + _A[10, 3] * K[3, i] + _A[10, 4] * K[4, i] +
+                _A[10, 5] * K[5, i] + _A[10, 6] * K[6, i] + _A[10, 7] * K[7, i] +
+                _A[10, 8] * K[8, i] + _A[10, 9] * K[9, i])
+    rates(args, t + _C[10] * h, tmp, K, 10)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y[i] + h * (_A[11, 0] * K[0, i] + _A[11, 3] * K[3, i] + _A[11, 4] * K[4, i] +
+                _A[11, 5] * K[5, i] + _A[11, 6] * K[6, i] + _A[11, 7] * K[7, i] +
+                _A[11, 8] * K[8, i] + _A[11, 9] * K[9, i] + _A[11, 10] * K[10, i])
+    rates(args, t + _C[11] * h, tmp, K, 11)
     for i in range(y.shape[0]):
         ynew[i] = y[i]
     for c in range(nc):
         i = comps[c]
-        acc = 0.0
-        for k in range(12):
-            acc += _B[k] * K[k, i]
-        ynew[i] = y[i] + h * acc
+        ynew[i] = y[i] + h * (_B[0] * K[0, i] + _B[5] * K[5, i] + _B[6] * K[6, i] +
+                _B[7] * K[7, i] + _B[8] * K[8, i] + _B[9] * K[9, i] + _B[10] * K[10, i] +
+                _B[11] * K[11, i])
     rates(args, t + h, ynew, K, 12)
 
 
 @njit(inline="always", **JIT)
 def error_norm(K: Any, h: float, y: Any, ynew: Any, atol: Any, rtol: float, comps: Any,
-               nc: int) -> float:
+        nc: int) -> float:
     """scipy DOP853's error norm of the step (<= 1: accept), over comps[:nc]:
-    |h| e5 / sqrt(n (e5 + 0.01 e3)), n the state's size, e5 and e3 the scaled sums of squares of the
-    5th- and 3rd-order estimates, scale atol_i + rtol max(|y_i|, |ynew_i|); 0 where
-    both estimates are 0, inf where they are not finite."""
+    |h| e5 / sqrt(n (e5 + 0.01 e3)), n the state's size, e5 and e3 the scaled sums of
+    squares of the 5th- and 3rd-order estimates, scale atol_i + rtol max(|y_i|, |ynew_i|);
+    0 where both estimates are 0, inf where they are not finite."""
     e5n = 0.0
     e3n = 0.0
     for c in range(nc):
         i = comps[c]
-        a5 = 0.0
-        a3 = 0.0
-        for k in range(13):
-            a5 += _E5[k] * K[k, i]
-            a3 += _E3[k] * K[k, i]
+        a5 = (_E5[0] * K[0, i] + _E5[5] * K[5, i] + _E5[6] * K[6, i] + _E5[7] * K[7, i] +
+                _E5[8] * K[8, i] + _E5[9] * K[9, i] + _E5[10] * K[10, i] + _E5[11] * K[11, i])
+        a3 = (_E3[0] * K[0, i] + _E3[5] * K[5, i] + _E3[6] * K[6, i] + _E3[7] * K[7, i] +
+                _E3[8] * K[8, i] + _E3[9] * K[9, i] + _E3[10] * K[10, i] + _E3[11] * K[11, i])
         sc = atol[i] + rtol * max(abs(y[i]), abs(ynew[i]))
         e5n += (a5 / sc) ** 2
         e3n += (a3 / sc) ** 2
@@ -99,6 +147,63 @@ def error_norm(K: Any, h: float, y: Any, ynew: Any, atol: Any, rtol: float, comp
     if not math.isfinite(d):
         return math.inf
     return abs(h) * e5n / math.sqrt(d * y.shape[0])
+
+
+@njit(inline="always", **JIT)
+def make_dense(rates: Any, args: Any, t0: float, y0: Any, h: float, y1: Any, K: Any, D: Any,
+        tmp: Any, comps: Any, nc: int) -> None:
+    """The dense output of the accepted step (t0, y0) -> (t0 + h, y1), as scipy's
+    DOP853 builds it: K gets the 3 extra stages (rows 13-15); D (10, n) the
+    interpolant (rows 0-6, zero outside comps[:nc]), y0 (row 7), (t0, h) (row 8)."""
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y0[i] + h * (_AX[0, 0] * K[0, i] + _AX[0, 6] * K[6, i] + _AX[0, 7] * K[7, i] +
+                _AX[0, 8] * K[8, i] + _AX[0, 9] * K[9, i] + _AX[0, 10] * K[10, i] +
+                _AX[0, 11] * K[11, i] + _AX[0, 12] * K[12, i])
+    rates(args, t0 + _CX[0] * h, tmp, K, 13)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y0[i] + h * (_AX[1, 0] * K[0, i] + _AX[1, 5] * K[5, i] + _AX[1, 6] * K[6, i] +
+                _AX[1, 7] * K[7, i] + _AX[1, 10] * K[10, i] + _AX[1, 11] * K[11, i] +
+                _AX[1, 12] * K[12, i] + _AX[1, 13] * K[13, i])
+    rates(args, t0 + _CX[1] * h, tmp, K, 14)
+    for c in range(nc):
+        i = comps[c]
+        tmp[i] = y0[i] + h * (_AX[2, 0] * K[0, i] + _AX[2, 5] * K[5, i] + _AX[2, 6] * K[6, i] +
+                _AX[2, 7] * K[7, i] + _AX[2, 8] * K[8, i] + _AX[2, 12] * K[12, i] +
+                _AX[2, 13] * K[13, i] + _AX[2, 14] * K[14, i])
+    rates(args, t0 + _CX[2] * h, tmp, K, 15)
+    for i in range(y0.shape[0]):
+        for r in range(7):
+            D[r, i] = 0.0
+        D[7, i] = y0[i]
+    for c in range(nc):
+        i = comps[c]
+        dy = y1[i] - y0[i]
+        D[0, i] = dy
+        D[1, i] = h * K[0, i] - dy
+        D[2, i] = 2.0 * dy - h * (K[12, i] + K[0, i])
+        D[3, i] = h * (_DD[0, 0] * K[0, i] + _DD[0, 5] * K[5, i] + _DD[0, 6] * K[6, i] +
+                _DD[0, 7] * K[7, i] + _DD[0, 8] * K[8, i] + _DD[0, 9] * K[9, i] +
+                _DD[0, 10] * K[10, i] + _DD[0, 11] * K[11, i] + _DD[0, 12] * K[12, i] +
+                _DD[0, 13] * K[13, i] + _DD[0, 14] * K[14, i] + _DD[0, 15] * K[15, i])
+        D[4, i] = h * (_DD[1, 0] * K[0, i] + _DD[1, 5] * K[5, i] + _DD[1, 6] * K[6, i] +
+                _DD[1, 7] * K[7, i] + _DD[1, 8] * K[8, i] + _DD[1, 9] * K[9, i] +
+                _DD[1, 10] * K[10, i] + _DD[1, 11] * K[11, i] + _DD[1, 12] * K[12, i] +
+                _DD[1, 13] * K[13, i] + _DD[1, 14] * K[14, i] + _DD[1, 15] * K[15, i])
+        D[5, i] = h * (_DD[2, 0] * K[0, i] + _DD[2, 5] * K[5, i] + _DD[2, 6] * K[6, i] +
+                _DD[2, 7] * K[7, i] + _DD[2, 8] * K[8, i] + _DD[2, 9] * K[9, i] +
+                _DD[2, 10] * K[10, i] + _DD[2, 11] * K[11, i] + _DD[2, 12] * K[12, i] +
+                _DD[2, 13] * K[13, i] + _DD[2, 14] * K[14, i] + _DD[2, 15] * K[15, i])
+        D[6, i] = h * (_DD[3, 0] * K[0, i] + _DD[3, 5] * K[5, i] + _DD[3, 6] * K[6, i] +
+                _DD[3, 7] * K[7, i] + _DD[3, 8] * K[8, i] + _DD[3, 9] * K[9, i] +
+                _DD[3, 10] * K[10, i] + _DD[3, 11] * K[11, i] + _DD[3, 12] * K[12, i] +
+                _DD[3, 13] * K[13, i] + _DD[3, 14] * K[14, i] + _DD[3, 15] * K[15, i])
+    D[8, 0] = t0
+    D[8, 1] = h
+
+
+# END GENERATED DOP853 STEPS
 
 
 @njit(**JIT)
@@ -141,41 +246,6 @@ def initial_step(rates: Any, args: Any, t0: float, y0: Any, t1: float, K: Any, a
     else:
         h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
     return min(100.0 * h0, h1, t1 - t0)
-
-
-@njit(inline="always", **JIT)
-def make_dense(rates: Any, args: Any, t0: float, y0: Any, h: float, y1: Any, K: Any, D: Any,
-               tmp: Any, comps: Any, nc: int) -> None:
-    """The dense output of the accepted step (t0, y0) -> (t0 + h, y1), as scipy's
-    DOP853 builds it: K gets the 3 extra stages (rows 13-15); D (10, n) the
-    interpolant (rows 0-6, zero outside comps[:nc]), y0 (row 7), (t0, h) (row 8)."""
-    for r in range(3):
-        st = 13 + r
-        for c in range(nc):
-            i = comps[c]
-            acc = 0.0
-            for k in range(st):
-                acc += _AX[r, k] * K[k, i]
-            tmp[i] = y0[i] + h * acc
-        rates(args, t0 + _CX[r] * h, tmp, K, st)
-    n = y0.shape[0]
-    for i in range(n):
-        for r in range(7):
-            D[r, i] = 0.0
-        D[7, i] = y0[i]
-    for c in range(nc):
-        i = comps[c]
-        dy = y1[i] - y0[i]
-        D[0, i] = dy
-        D[1, i] = h * K[0, i] - dy
-        D[2, i] = 2.0 * dy - h * (K[12, i] + K[0, i])
-        for r in range(4):
-            acc = 0.0
-            for k in range(16):
-                acc += _DD[r, k] * K[k, i]
-            D[3 + r, i] = h * acc
-    D[8, 0] = t0
-    D[8, 1] = h
 
 
 @njit(**JIT)

@@ -11,7 +11,8 @@ its PPoly breakpoints and coefficients), pieces split at every kink of the drag-
 curve, the same stall / floor / ground / steady-descent stops, the opening window
 and the 5 % steady band of :mod:`.summary`. The integrator is scipy's DOP853
 tableau (Hairer, Norsett & Wanner, Solving ODEs I, Sec. II.10) with scipy's error
-norm, step control and 7th-order dense output, written here for scalars; inside a
+norm, step control and 7th-order dense output (the step generated from the tableau,
+:mod:`.kernel_dop853`); inside a
 step, a force peak is found by Brent's method and an event by the Illinois method on
 the dense output (scipy's solve_ivp locates events on its dense output too).
 
@@ -30,6 +31,7 @@ from numba import njit, prange
 
 from ..numba_views import borrowed as _borrowed
 from ..numba_views import slab as _slab
+from .kernel_dop853 import _components, _err, _make_dense, _step
 from .kernel_model import (
     _area,
     _descent_closed,
@@ -44,17 +46,13 @@ from .kernel_model import (
 )
 from .kernel_steps import (
     _JIT,
-    _components,
     _edge_peak,
-    _err,
     _first_steady,
     _initial_step,
     _kink_crossing,
     _kink_crossing_possible,
-    _make_dense,
     _root,
     _state_in,
-    _step,
     _track,
 )
 from .layout import (

@@ -1,15 +1,8 @@
-"""The integrator inside the compiled drag-area growth kernel (:mod:`.kernel`), for
-scalars: the DOP853 tableau of :mod:`parafill.solve.dop853` (Dormand and Prince's
-method, Hairer and Wanner's coefficients) with scipy's error norm and 7th-order dense
-output; on the dense output, a force maximum by Brent's method and an event or a
-density kink by the Illinois method.
-
-The step is this kernel's own loops over the tableau, not the generic step of
-:mod:`parafill.solve.dop853_step` that the two-body kernel uses: with the generic step
-(the integrated components passed in rather than this module's constant ``_ORDER``)
-a step, its error norm and its dense output took 25-60 % more CPU time in a
-micro-benchmark and the kernel about 15 % more on its random draw (alternate runs of
-both at one load, docs/performance.md).
+"""The integrator inside the compiled drag-area growth kernel (:mod:`.kernel`) around
+its DOP853 step (:mod:`.kernel_dop853`, generated from the tableau of
+:mod:`parafill.solve.dop853`): the first step and the dense output's evaluation of the
+generic DOP853 (:mod:`parafill.solve.dop853_step`), and on the dense output a force
+maximum by Brent's method and an event or a density kink by the Illinois method.
 """
 
 from __future__ import annotations
@@ -17,162 +10,32 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
 from numba import njit
 
-from ..dop853 import dense_tableau, tableau
+from .. import dop853_step as dop
 from .kernel_model import _event, _force_ph, _rates, _steady_parts
 
-_A, _B, _C, _E3, _E5 = tableau()
-#: The dense output's three extra stages and its 7th-order interpolant's weights.
-_AX, _CX, _DD = dense_tableau()
 _JIT: dict[str, Any] = {"cache": True, "error_model": "numpy"}
 
-#: The state's components in the order they are integrated: a straight-down case
-#: (cur[7] not NaN, kernel_model._rates) integrates only the first three, p, h and s:
-#: gamma stays put, and x (never an output) moves by v cos(gamma) with |cos gamma| <=
-#: VERTICAL_COS; their terms in the error norm are below 1e-8 of it.
-_ORDER = np.array([0, 3, 4, 1, 2])
-
 
 @njit(**_JIT)
-def _components(cur: Any) -> int:
-    """How many of _ORDER's components the case integrates: 5, or 3 straight down."""
-    return 5 if math.isnan(cur[7]) else 3
-
-
-@njit(**_JIT)
-def _step(P: Any, cur: Any, t: float, y: Any, h: float, K: Any, ynew: Any, tmp: Any,
-          bx: Any, bc: Any) -> None:
-    """One DOP853 step from (t, y), K[0] = rates at (t, y): ynew, K[1:13] (tmp: a
-    work vector)."""
-    nc = _components(cur)
-    for s in range(1, 12):
-        for c in range(nc):
-            i = _ORDER[c]
-            acc = 0.0
-            for k in range(s):
-                acc += _A[s, k] * K[k, i]
-            tmp[i] = y[i] + h * acc
-        _rates(P, cur, t + _C[s] * h, tmp, K, s, bx, bc)
-    for c in range(5):
-        i = _ORDER[c]
-        acc = 0.0
-        if c < nc:
-            for k in range(12):
-                acc += _B[k] * K[k, i]
-        ynew[i] = y[i] + h * acc
-    _rates(P, cur, t + h, ynew, K, 12, bx, bc)
+def _rhs(args: Any, t: float, y: Any, K: Any, s: int) -> None:
+    """kernel_model._rates in the generic step's form (args = (P, cur, bx, bc))."""
+    _rates(args[0], args[1], t, y, K, s, args[2], args[3])
 
 
 @njit(**_JIT)
 def _initial_step(P: Any, cur: Any, t0: float, y0: Any, t1: float, K: Any, atol: Any,
                   rtol: float, tmp: Any, bx: Any, bc: Any) -> float:
     """The first step of a piece from (t0, y0), K[0] = rates there, as scipy's
-    solve_ivp chooses it (scipy.integrate._ivp.common.select_initial_step, after
-    Hairer, Norsett & Wanner, Solving ODEs I, Sec. II.4, order 7): one more
-    right-hand side, at t0 + h0, into K[1]."""
-    d0 = d1 = 0.0
-    for i in range(5):
-        sc = atol[i] + abs(y0[i]) * rtol
-        d0 += (y0[i] / sc) ** 2
-        d1 += (K[0, i] / sc) ** 2
-    d0, d1 = math.sqrt(d0 / 5.0), math.sqrt(d1 / 5.0)
-    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
-    h0 = min(h0, t1 - t0)
-    for i in range(5):
-        tmp[i] = y0[i] + h0 * K[0, i]
-    _rates(P, cur, t0 + h0, tmp, K, 1, bx, bc)
-    d2 = 0.0
-    for i in range(5):
-        sc = atol[i] + abs(y0[i]) * rtol
-        d2 += ((K[1, i] - K[0, i]) / sc) ** 2
-    d2 = math.sqrt(d2 / 5.0) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
-    return min(100.0 * h0, h1, t1 - t0)
+    solve_ivp chooses it (dop853_step.initial_step, over the five components): one
+    more right-hand side, at t0 + h0, into K[1]."""
+    return dop.initial_step(_rhs, (P, cur, bx, bc), t0, y0, t1, K, atol, rtol, tmp, 5)
 
 
-@njit(**_JIT)
-def _err(K: Any, h: float, y: Any, ynew: Any, atol: Any, rtol: float, nc: int) -> float:
-    """scipy DOP853's error norm, over the nc integrated components (_ORDER)."""
-    e5n = 0.0
-    e3n = 0.0
-    for c in range(nc):
-        i = _ORDER[c]
-        a5 = 0.0
-        a3 = 0.0
-        for k in range(13):
-            a5 += _E5[k] * K[k, i]
-            a3 += _E3[k] * K[k, i]
-        sc = atol[i] + rtol * max(abs(y[i]), abs(ynew[i]))
-        e5n += (a5 / sc) ** 2
-        e3n += (a3 / sc) ** 2
-    if e5n == 0.0 and e3n == 0.0:
-        return 0.0
-    d = e5n + 0.01 * e3n
-    if not math.isfinite(d):
-        return math.inf
-    return abs(h) * e5n / math.sqrt(d * 5.0)
-
-
-@njit(**_JIT)
-def _make_dense(P: Any, cur: Any, t0: float, y0: Any, h: float, y1: Any, K: Any, D: Any,
-                tmp: Any, bx: Any, bc: Any) -> None:
-    """The dense output of the accepted step (t0, y0) -> (t0 + h, y1), as scipy's
-    DOP853 builds it: K (16, 5) holds the step's 13 stage rates and gets the 3 extra
-    ones; D (10, 5) gets the interpolant (rows 0-6), y0 (row 7), (t0, h) (row 8)."""
-    nc = _components(cur)
-    for r in range(3):
-        st = 13 + r
-        for c in range(nc):
-            i = _ORDER[c]
-            acc = 0.0
-            for k in range(st):
-                acc += _AX[r, k] * K[k, i]
-            tmp[i] = y0[i] + h * acc
-        _rates(P, cur, t0 + _CX[r] * h, tmp, K, st, bx, bc)
-    for c in range(nc):
-        i = _ORDER[c]
-        dy = y1[i] - y0[i]
-        D[0, i] = dy
-        D[1, i] = h * K[0, i] - dy
-        D[2, i] = 2.0 * dy - h * (K[12, i] + K[0, i])
-        for r in range(4):
-            acc = 0.0
-            for k in range(16):
-                acc += _DD[r, k] * K[k, i]
-            D[3 + r, i] = h * acc
-    for c in range(5):
-        i = _ORDER[c]
-        if c >= nc:
-            for r in range(7):
-                D[r, i] = 0.0
-        D[7, i] = y0[i]
-    D[8, 0] = t0
-    D[8, 1] = h
-
-
-@njit(**_JIT)
-def _component(D: Any, x: float, i: int) -> float:
-    """Component i of the dense step D at the step fraction x (as _state_in)."""
-    yi = 0.0
-    for j in range(7):
-        yi += D[6 - j, i]
-        yi *= x if j % 2 == 0 else 1.0 - x
-    return yi + D[7, i]
-
-
-@njit(**_JIT)
-def _state_in(D: Any, t: float, out: Any) -> Any:
-    """The state at t from a dense step D (_make_dense), into out (returned):
-    scipy's Dop853DenseOutput."""
-    x = (t - D[8, 0]) / D[8, 1]
-    for i in range(5):
-        out[i] = _component(D, x, i)
-    return out
+#: Component i of a dense step D at the step fraction x; the state at t from D.
+_component = dop.dense_component
+_state_in = dop.dense_state
 
 
 @njit(**_JIT)
