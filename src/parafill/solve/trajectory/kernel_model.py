@@ -36,19 +36,23 @@ _FLOOR_MIN = -5004.0 + 1.0  # atmosphere.ALTITUDE_MIN_M + 1, as one_case
 @njit(**_JIT)
 def _log_rho(h: float, bx: Any, bc: Any) -> tuple[float, float]:
     """(ln rho, d ln rho/dh) from the PPoly (breakpoints bx, coefficients bc), h
-    clipped to the table's range (as one_case._Density)."""
+    clipped to the table's range (as one_case._Density).
+
+    The piece is np.searchsorted(bx, h, side="right") - 1 (clipped to the pieces), found
+    from the breakpoints' mean spacing and corrected by whole pieces: the table's knots
+    are nearly evenly spaced (atmosphere.log_density_spline: DENSITY_GRID_SPACING_M
+    within each layer), so the guess is off by at most one piece (the loops make it
+    exact for any increasing bx), against 12 halvings for its 3,445 breakpoints."""
+    n = bx.size
     h = min(max(h, bx[0]), bx[-1])
-    # np.searchsorted(bx, h, side="right") - 1, by bisection
-    lo, hi = 0, bx.size
     if math.isnan(h):
-        lo = hi
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if bx[mid] <= h:
-            lo = mid + 1
-        else:
-            hi = mid
-    i = min(max(lo - 1, 0), bx.size - 2)
+        i = n - 2
+    else:
+        i = min(max(int((h - bx[0]) * ((n - 1) / (bx[-1] - bx[0]))), 0), n - 2)
+        while i > 0 and bx[i] > h:
+            i -= 1
+        while i < n - 2 and bx[i + 1] <= h:
+            i += 1
     d = h - bx[i]
     c0, c1, c2, c3 = bc[0, i], bc[1, i], bc[2, i], bc[3, i]
     return ((c0 * d + c1) * d + c2) * d + c3, (3.0 * c0 * d + 2.0 * c1) * d + c2
@@ -101,6 +105,21 @@ def _speed(P: Any, cur: Any, t: float, y: Any, bx: Any, bc: Any) -> tuple[float,
 
 
 @njit(**_JIT)
+def _speed_in(P: Any, cur: Any, t: float, p: float, rho: float) -> float:
+    """v [m/s] at t, momentum p and density rho (as _speed, the density known)."""
+    return p / (P[M] + _added(P, rho, _area(cur, t)))
+
+
+@njit(**_JIT)
+def _sin_cos(cur: Any, gamma: float) -> tuple[float, float]:
+    """(sin, cos) gamma: cur[7], cur[8] straight down (gamma stays P[GAM0], whose sine
+    and cosine they are), else computed."""
+    if math.isnan(cur[7]):
+        return math.sin(gamma), math.cos(gamma)
+    return cur[7], cur[8]
+
+
+@njit(**_JIT)
 def _force_ph(P: Any, cur: Any, t: float, p: float, h: float, bx: Any, bc: Any) -> float:
     """The drag force rho (C_D S) v^2/2 [N] at t, momentum p and altitude h."""
     rho = _rho(P, h, bx, bc)[0]
@@ -138,14 +157,15 @@ def _steady_parts(P: Any, cur: Any, t: float, y: Any, S: Any, bx: Any,
     """one_case._Integrator._steady_parts: (steady gap, negative at steady descent;
     the signed speed term (v - v_q)/v_t)."""
     rho, dl = _rho(P, y[3], bx, bc)
-    v = _speed(P, cur, t, y, bx, bc)[0]
+    v = _speed_in(P, cur, t, y[0], rho)
+    sg, cg = _sin_cos(cur, y[1])
     vt = math.sqrt(2.0 * P[M] * P[G] / (rho * P[CDSF]))
-    drift = 0.5 * vt * dl * v * math.sin(y[1])
+    drift = 0.5 * vt * dl * v * sg
     vq = vt - vt / (2.0 * P[G]) * drift
     lag = (v - vq) / vt
     if abs(vq - vt) > S[S_LAG] * vt:
         return 1.0, lag
-    return max(abs(lag), abs(math.cos(y[1]))) - S[S_STEADY], lag
+    return max(abs(lag), abs(cg)) - S[S_STEADY], lag
 
 
 @njit(**_JIT)
@@ -158,17 +178,17 @@ def _gap_steady(P: Any, cur: Any, t: float, y: Any, S: Any, bx: Any, bc: Any) ->
 def _gap_band(P: Any, cur: Any, t: float, y: Any, S: Any, bx: Any, bc: Any) -> float:
     """summary.steady_band_time's gap: |v sin(gamma) - v_t(h)| - band v_t(h)."""
     rho = _rho(P, y[3], bx, bc)[0]
-    v = _speed(P, cur, t, y, bx, bc)[0]
+    v = _speed_in(P, cur, t, y[0], rho)
     vt = math.sqrt(2.0 * P[M] * P[G] / (rho * P[CDSF]))
-    return abs(v * math.sin(y[1]) - vt) - S[S_BAND] * vt
+    return abs(v * _sin_cos(cur, y[1])[0] - vt) - S[S_BAND] * vt
 
 
 @njit(**_JIT)
 def _descent_excess(P: Any, cur: Any, t: float, y: Any, bx: Any, bc: Any) -> float:
     """v sin(gamma) - v_t(h): its sign change inside a step means the band was crossed."""
     rho = _rho(P, y[3], bx, bc)[0]
-    v = _speed(P, cur, t, y, bx, bc)[0]
-    return v * math.sin(y[1]) - math.sqrt(2.0 * P[M] * P[G] / (rho * P[CDSF]))
+    v = _speed_in(P, cur, t, y[0], rho)
+    return v * _sin_cos(cur, y[1])[0] - math.sqrt(2.0 * P[M] * P[G] / (rho * P[CDSF]))
 
 
 @njit(**_JIT)
