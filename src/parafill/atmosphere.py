@@ -1,8 +1,11 @@
 """Altitude -> air density, by the US Standard Atmosphere 1976.
 
-The ``ambiance`` package does the work (Pearson, ambiance: a full
+The ``ambiance`` package gives the standard (Pearson, ambiance: a full
 implementation of the ICAO standard atmosphere 1993, identical to the US
-Standard Atmosphere 1976 up to 81 km geometric altitude).
+Standard Atmosphere 1976 up to 81 km geometric altitude): its layer table and
+constants, and the order of its operations, which :func:`density_array` repeats on
+whole arrays (the same doubles as ``ambiance.Atmosphere(h).density``, about four times
+faster, tests/test_atmosphere_fast.py).
 """
 
 from __future__ import annotations
@@ -45,9 +48,36 @@ def density_array(altitude_m: NDArray[np.float64]) -> NDArray[np.float64]:
             f"the US Standard Atmosphere 1976 covers {ALTITUDE_MIN_M:g} m to "
             f"{ALTITUDE_MAX_M:g} m geometric altitude",
         )
-    from ambiance import Atmosphere  # lazy: keeps the CLI start-up fast
+    return _standard_density(h)
 
-    return np.asarray(Atmosphere(h).density, dtype=float)
+
+def _standard_density(h: NDArray[np.float64]) -> NDArray[np.float64]:
+    """ambiance's density at the geometric altitudes h [m] (in range), the same
+    operations on the same doubles: the geopotential altitude H = r0 h/(r0 + h), the
+    layer whose base H_b is the last at or below H (the first and last layers
+    extended beyond the table), T = T_b + beta (H - H_b), the pressure of an
+    isothermal layer p_b exp(-g0 (H - H_b)/(R T)) or of a layer with lapse rate beta
+    p_b (1 + beta (H - H_b)/T_b)^(-g0/(R beta)), and rho = p/(R T). ambiance computes
+    every layer's terms for every altitude and sums them under masks; here each
+    altitude's layer is indexed once and each formula runs only where it applies."""
+    from ambiance.ambiance import CONST  # lazy: keeps the CLI start-up fast
+
+    layers = [CONST.LAYER_DICTS[i] for i in sorted(CONST.LAYER_DICTS)]
+    base = np.array([layer["H_base"] for layer in layers])
+    H = CONST.r * h / (CONST.r + h)
+    k = np.clip(np.searchsorted(base, H, side="right") - 1, 0, len(layers) - 1)
+    H_b = base[k]
+    T_b = np.array([layer["T"] for layer in layers])[k]
+    beta = np.array([layer["beta"] for layer in layers])[k]
+    p_b = np.array([layer["p"] for layer in layers])[k]
+    T = T_b + beta * (H - H_b)
+    p = np.empty_like(H)
+    flat = beta == 0
+    p[flat] = p_b[flat] * np.exp((-CONST.g_0 / (CONST.R * T[flat])) * (H[flat] - H_b[flat]))
+    lapse = ~flat
+    p[lapse] = p_b[lapse] * (1 + (beta[lapse] / T_b[lapse]) * (H[lapse] - H_b[lapse])) ** (
+        (1 / beta[lapse]) * (-CONST.g_0 / CONST.R))
+    return np.asarray(p / (CONST.R * T), dtype=float)
 
 
 def density_ratio(altitude_m: float) -> float:

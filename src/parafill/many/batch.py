@@ -118,12 +118,11 @@ def left_out_by_default() -> dict[str, str]:
 
 # ----------------------------------------------------------------------------- derived inputs
 def _density_ratio_many(altitude_m: FloatArray) -> FloatArray:
-    """sigma(h) = rho(h)/rho0 for many altitudes at once (US Standard Atmosphere 1976 via
-    ambiance, as :func:`parafill.atmosphere.density_ratio`, which takes one float)."""
-    from ambiance import Atmosphere
+    """sigma(h) = rho(h)/rho0 for many altitudes at once (US Standard Atmosphere 1976,
+    :func:`parafill.atmosphere.density_array`, as :func:`parafill.atmosphere.density_ratio`)."""
+    from ..atmosphere import density_array
 
-    unique, inverse = np.unique(altitude_m, return_inverse=True)
-    return (np.asarray(Atmosphere(unique).density, dtype=float) / RHO0)[inverse]
+    return density_array(altitude_m) / RHO0
 
 
 def air_density(chunk: Chunk, rows: NDArray[np.intp]) -> FloatArray:
