@@ -12,11 +12,18 @@ Printed, medians over --repeats of ``parafill.many.batch.run_batch`` in this pro
 (reading and writing files excluded; benchmarks/bench_cli_batch.py times the CLI end to
 end), after a warm-up run (numba's compile or cache load not timed):
 - rows/s with every method, on the altitude rows and on their density-ratio twins;
-- rows/s of each method alone, altitude rows against density-ratio rows, and the ratio;
+- rows/s of each method alone, altitude rows against density-ratio rows, and the ratio
+  (each method of a run without ``-m``; --methods names others, e.g. two_body);
+- with --cli, the same rows end to end: ``python -m parafill batch in.csv -o out.csv``
+  in a fresh process each time (start-up, reading, validation, the solve and writing;
+  benchmarks/bench_cli_batch.py's cli_run), every method of a run without ``-m``, after
+  a warm-up run, median of --repeats, wall and CPU time;
 - the load average (a shared machine moves the wall time).
 
     python benchmarks/bench_realistic_rows.py                 # 100,000 rows
     python benchmarks/bench_realistic_rows.py --rows 20000 --repeats 1
+    python benchmarks/bench_realistic_rows.py --cli --methods none   # the CLI only
+    python benchmarks/bench_realistic_rows.py --rows 5000 --methods two_body
 """
 
 from __future__ import annotations
@@ -25,7 +32,10 @@ import argparse
 import math
 import os
 import statistics
+import sys
+import tempfile
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -71,14 +81,40 @@ def rate(frame: pd.DataFrame, methods: list[str] | None, repeats: int) -> tuple[
     return statistics.median(rates), table
 
 
+def cli(frames: dict[str, pd.DataFrame], repeats: int) -> None:
+    """The CLI end to end on each frame (module docstring)."""
+    sys.path.insert(0, str(Path(__file__).parent))
+    from bench_cli_batch import cli_run
+
+    with tempfile.TemporaryDirectory() as tmp:
+        rates = {}
+        for name, frame in frames.items():
+            src, out = Path(tmp) / f"{name}.csv", Path(tmp) / f"{name}-out.csv"
+            frame.to_csv(src, index=False)
+            args = ["batch", str(src), "-o", str(out)]
+            cli_run(args)  # warm-up: bytecode and numba's cache
+            walls, cpus = zip(*(cli_run(args) for _ in range(repeats)), strict=True)
+            wall, cpu = statistics.median(walls), statistics.median(cpus)
+            rates[name] = len(frame) / wall
+            print(f"CLI, every method, {name} rows: {rates[name]:,.0f} rows/s "
+                  f"({wall:.2f} s wall, {cpu:.2f} s CPU, median of {repeats}; load average "
+                  f"{os.getloadavg()[0]:.2f})")
+        if len(rates) == 2:
+            ratio = rates["density-ratio"] / rates["altitude"]
+            print(f"CLI altitude/density-ratio time {ratio:.2f}")
+
+
 def main() -> None:
-    from parafill.methods import REGISTRY
+    from parafill.many.batch import check_methods
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rows", type=int, default=100_000)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=2026)
-    ap.add_argument("--methods", default="", help="comma-separated (default: each one)")
+    ap.add_argument("--methods", default="",
+                    help="comma-separated (default: each method of a run without -m; "
+                         "'none': no method alone)")
+    ap.add_argument("--cli", action="store_true", help="also time the CLI end to end")
     args = ap.parse_args()
     alt = realistic_rows(args.rows, args.seed, True)
     flat = realistic_rows(args.rows, args.seed, False)
@@ -93,8 +129,12 @@ def main() -> None:
     print(f"every method: altitude rows {r_alt:,.0f} rows/s, density-ratio rows "
           f"{r_flat:,.0f} rows/s (altitude/density-ratio time {r_flat / r_alt:.2f}); "
           f"{errors} rows with an error")
-    chosen = [m for m in args.methods.split(",") if m] or list(REGISTRY)
+    if args.cli:
+        cli({"altitude": alt, "density-ratio": flat}, args.repeats)
+    chosen = [m for m in args.methods.split(",") if m] or list(check_methods(None))
     for m in chosen:
+        if m == "none":
+            continue
         a, _ = rate(alt, [m], args.repeats)
         f, _ = rate(flat, [m], args.repeats)
         print(f"  {m:18s} altitude {a:10,.0f} rows/s   density ratio {f:10,.0f} rows/s   "
