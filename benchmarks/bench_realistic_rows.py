@@ -12,6 +12,8 @@ Printed, medians over --repeats of ``parafill.many.batch.run_batch`` in this pro
 (reading and writing files excluded; benchmarks/bench_cli_batch.py times the CLI end to
 end), after a warm-up run (numba's compile or cache load not timed):
 - rows/s with every method, on the altitude rows and on their density-ratio twins;
+- beside each rate the CPU time a row (every thread of the process: on a shared
+  machine the wall time moves with the load, the CPU time much less), and both ratios;
 - rows/s of each method alone, altitude rows against density-ratio rows, and the ratio
   (each method of a run without ``-m``; --methods names others, e.g. two_body);
 - with --cli, the same rows end to end: ``python -m parafill batch in.csv -o out.csv``
@@ -68,17 +70,20 @@ def realistic_rows(n: int, seed: int, altitude: bool) -> pd.DataFrame:
     return frame
 
 
-def rate(frame: pd.DataFrame, methods: list[str] | None, repeats: int) -> tuple[float, Any]:
-    """(median rows/s, the last table) of run_batch over repeats."""
+def rate(frame: pd.DataFrame, methods: list[str] | None, repeats: int
+         ) -> tuple[float, float, Any]:
+    """(median rows/s, median CPU us a row (every thread of the process), the last
+    table) of run_batch over repeats."""
     from parafill.many.batch import run_batch
 
-    rates = []
+    rates, cpus = [], []
     table = None
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, c0 = time.perf_counter(), time.process_time()
         table = run_batch(frame, methods)
         rates.append(len(frame) / (time.perf_counter() - start))
-    return statistics.median(rates), table
+        cpus.append(1e6 * (time.process_time() - c0) / len(frame))
+    return statistics.median(rates), statistics.median(cpus), table
 
 
 def cli(frames: dict[str, pd.DataFrame], repeats: int) -> None:
@@ -120,14 +125,17 @@ def main() -> None:
     flat = realistic_rows(args.rows, args.seed, False)
     for frame in (alt, flat):  # warm-up: compile or load every kernel
         rate(frame.head(50), None, 1)
+        if "two_body" in args.methods:
+            rate(frame.head(50), ["two_body"], 1)
     print(f"{args.rows:,} realistic rows (canopy_type, altitude_m or density_ratio, "
           f"suspension_line_length_m, effective_porosity), seed {args.seed}; load average "
           f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs; median of {args.repeats}")
-    r_alt, table = rate(alt, None, args.repeats)
-    r_flat, _ = rate(flat, None, args.repeats)
+    r_alt, c_alt, table = rate(alt, None, args.repeats)
+    r_flat, c_flat, _ = rate(flat, None, args.repeats)
     errors = int(table["error"].notna().sum())
-    print(f"every method: altitude rows {r_alt:,.0f} rows/s, density-ratio rows "
-          f"{r_flat:,.0f} rows/s (altitude/density-ratio time {r_flat / r_alt:.2f}); "
+    print(f"every method: altitude rows {r_alt:,.0f} rows/s ({c_alt:.1f} us CPU a row), "
+          f"density-ratio rows {r_flat:,.0f} rows/s ({c_flat:.1f} us CPU); altitude/"
+          f"density-ratio time {r_flat / r_alt:.2f} wall, {c_alt / c_flat:.2f} CPU; "
           f"{errors} rows with an error")
     if args.cli:
         cli({"altitude": alt, "density-ratio": flat}, args.repeats)
@@ -135,10 +143,11 @@ def main() -> None:
     for m in chosen:
         if m == "none":
             continue
-        a, _ = rate(alt, [m], args.repeats)
-        f, _ = rate(flat, [m], args.repeats)
-        print(f"  {m:18s} altitude {a:10,.0f} rows/s   density ratio {f:10,.0f} rows/s   "
-              f"time ratio {f / a:.2f}")
+        a, ca, _ = rate(alt, [m], args.repeats)
+        f, cf, _ = rate(flat, [m], args.repeats)
+        print(f"  {m:18s} altitude {a:9,.0f} rows/s {ca:6.1f} us CPU   density ratio "
+              f"{f:9,.0f} rows/s {cf:6.1f} us CPU   time ratio {f / a:.2f} wall, "
+              f"{ca / cf:.2f} CPU")
 
 
 if __name__ == "__main__":

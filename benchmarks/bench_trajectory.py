@@ -20,11 +20,17 @@ Two draws (seeded):
   file (benchmarks/bench_cli_batch.py batch_rows(typed=True)): constant density,
   straight down (the default flight-path angle), no reefing, the catalogue's n and j
   for four canopy types, linear added mass; run in chunks of --chunk rows as the
-  batch runs them (5,000), so the figure is the one the CLI sees.
+  batch runs them (5,000), so the figure is the one the CLI sees;
+- ``--draw realistic``: the rows the batch gives the kernel for --cases rows of
+  benchmarks/bench_realistic_rows.py (a catalogue canopy type, the altitude 0-4 km:
+  the standard atmosphere), and their constant-density twins (each row's density at
+  its altitude): both timed, and the ratio of their times printed (the descent after
+  the opening integrated through the atmosphere against its closed form).
 
     python benchmarks/bench_trajectory.py                    # about a minute
     python benchmarks/bench_trajectory.py --draw batch --cases 100000
     python benchmarks/bench_trajectory.py --threads 1        # CPU cost, one thread
+    python benchmarks/bench_trajectory.py --draw realistic --cases 20000 --threads 1
 """
 
 from __future__ import annotations
@@ -72,6 +78,52 @@ def batch_cases(n: int, seed: int) -> dict[str, np.ndarray]:
     return {k: np.concatenate([g[k] for g in got]) for k in got[0]}
 
 
+def realistic_cases(n: int, seed: int) -> dict[str, np.ndarray]:
+    """The arrays the batch's runner gives the kernel for n rows of
+    bench_realistic_rows.realistic_rows (with altitudes), captured as in batch_cases."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from bench_realistic_rows import realistic_rows
+
+    import parafill.solve.trajectory.arrays as runner
+    from parafill.many.batch import run_batch
+
+    got: list[dict[str, Any]] = []
+    real = runner.drag_area_growth_many
+
+    def capture(arrays: dict[str, Any], **kw: Any) -> dict[str, Any]:
+        got.append({k: np.asarray(v).copy() for k, v in arrays.items()})
+        return real(arrays, **kw)
+
+    runner.drag_area_growth_many = capture  # type: ignore[assignment]
+    try:
+        run_batch(realistic_rows(n, seed, True), ["drag_area_growth"])
+    finally:
+        runner.drag_area_growth_many = real  # type: ignore[assignment]
+    return {k: np.concatenate([g[k] for g in got]) for k in got[0]}
+
+
+def constant_density_twin(cases: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The cases at a constant density, each its altitude's (no altitude)."""
+    from parafill.atmosphere import density_array
+
+    twin = dict(cases)
+    twin["density"] = density_array(cases["altitude"])
+    twin["altitude"] = np.full(len(cases["altitude"]), np.nan)
+    return twin
+
+
+def timed(cases: dict[str, np.ndarray], chunk: int, repeats: int) -> tuple[float, float, Any]:
+    """(median wall s, median CPU s, the last result) of run_chunked over repeats."""
+    walls, cpus = [], []
+    fast: Any = None
+    for _ in range(repeats):
+        t0, c0 = time.perf_counter(), time.process_time()
+        fast = run_chunked(cases, chunk)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return statistics.median(walls), statistics.median(cpus), fast
+
+
 def run_chunked(cases: dict[str, np.ndarray], chunk: int) -> dict[str, np.ndarray]:
     n = len(cases["mass"])
     parts = [drag_area_growth_many({k: v[i:i + chunk] for k, v in cases.items()},
@@ -85,7 +137,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--check", type=int, default=100)
     ap.add_argument("--seed", type=int, default=7)
-    ap.add_argument("--draw", choices=("random", "batch"), default="random")
+    ap.add_argument("--draw", choices=("random", "batch", "realistic"), default="random")
     ap.add_argument("--chunk", type=int, default=5_000,
                     help="rows per kernel call in the batch draw (the batch's chunk)")
     ap.add_argument("--threads", type=int, default=None,
@@ -98,29 +150,31 @@ def main() -> None:
     if args.draw == "batch":
         cases = batch_cases(args.cases, args.seed)
         chunk = args.chunk
+    elif args.draw == "realistic":
+        cases = realistic_cases(args.cases, args.seed)
+        chunk = args.chunk
     else:
         cases = random_cases(args.seed, args.cases)
         chunk = args.cases
     n = len(cases["mass"])
     rows = (f"{args.cases} batch rows, of which {n} have the catalogue constants the "
-            "method needs, " if args.draw == "batch" else f"{n} cases, ")
+            "method needs, " if args.draw != "random" else f"{n} cases, ")
     print(f"draw {args.draw}: {rows}seed {args.seed}, chunks of {chunk}, "
           f"{numba.get_num_threads()} numba threads")
     t0 = time.perf_counter()
     drag_area_growth_many({k: v[:8] for k, v in cases.items()}, backend="numba")
     print(f"first call (compile or cache load): {time.perf_counter() - t0:.2f} s")
-    walls, cpus = [], []
-    for _ in range(args.repeats):
-        t0, c0 = time.perf_counter(), time.process_time()
-        fast = run_chunked(cases, chunk)
-        walls.append(time.perf_counter() - t0)
-        cpus.append(time.process_time() - c0)
-    med, cpu = statistics.median(walls), statistics.median(cpus)
+    med, cpu, fast = timed(cases, chunk, args.repeats)
     ok = float(np.mean(fast["status"] == 0))
     print(f"kernel: {n} cases, median {med:.3f} s over {args.repeats} -> "
           f"{n / med:,.0f} cases/s ({1e6 * med / n:.1f} us/case wall, "
           f"{1e6 * cpu / n:.1f} us/case CPU; {100 * ok:.1f} % status ok)")
-    if args.draw == "batch":
+    if args.draw == "realistic":
+        t_wall, t_cpu, _ = timed(constant_density_twin(cases), chunk, args.repeats)
+        print(f"  their constant-density twins: {1e6 * t_wall / n:.1f} us/case wall, "
+              f"{1e6 * t_cpu / n:.1f} us/case CPU; altitude/twin time {med / t_wall:.2f} "
+              f"wall, {cpu / t_cpu:.2f} CPU")
+    if args.draw != "random":
         print(f"  per batch row: {1e6 * med / args.cases:.1f} us wall, "
               f"{1e6 * cpu / args.cases:.1f} us CPU ({args.cases / med:,.0f} rows/s)")
 
