@@ -122,7 +122,10 @@ def _density_ratio_many(altitude_m: FloatArray) -> FloatArray:
     :func:`parafill.atmosphere.density_array`, as :func:`parafill.atmosphere.density_ratio`)."""
     from ..atmosphere import density_array
 
-    return density_array(altitude_m) / RHO0
+    sigma = np.full(np.shape(altitude_m), np.nan)
+    given = ~np.isnan(altitude_m)  # NaN stays NaN, as ambiance gave it
+    sigma[given] = density_array(altitude_m[given]) / RHO0
+    return sigma
 
 
 def air_density(chunk: Chunk, rows: NDArray[np.intp]) -> FloatArray:
