@@ -8,8 +8,10 @@ Prints, in one run, medians over --repeats:
   reported and not timed);
 - the kernel alone (solve.two_body.many.two_body_many) on the same rows: rows/s and
   CPU time per row, and the DOP853 steps and right-hand sides a row takes;
-- the one-case solver's wall time per case on --check of the rows, and the largest
-  relative difference of the kernel from it on the loads and the strain.
+- the one-case solver's wall time per case on --check of the rows (its own
+  tolerance, settings.rtol; the kernel runs at settings.kernel_rtol), its right-hand
+  sides, and the largest relative difference of the kernel from it on the loads and
+  the strain.
 
     python benchmarks/bench_two_body.py                   # about two minutes
     python benchmarks/bench_two_body.py --rows 200 --repeats 5
@@ -89,7 +91,9 @@ def main() -> None:
           f"{max(batch_rates):,.0f})")
     print(f"kernel alone: {statistics.median(kernel_rates):,.0f} rows/s median, "
           f"{1e6 * statistics.median(cpu):.0f} us CPU per row ({numba.get_num_threads()} "
-          "threads)")
+          f"threads); DOP853 steps a row {np.median(got['steps']):.0f} median (rejected "
+          f"included), right-hand sides {np.median(got['evaluations']):.0f}, at kernel_rtol "
+          f"{TwoBodySettings().kernel_rtol:g}")
     per_case, worst, evals = [], 0.0, []
     for i in range(min(args.check, args.rows)):
         start = time.perf_counter()

@@ -335,3 +335,35 @@ def test_batch_runs_two_body_with_the_riser_columns() -> None:
     for key, want in one.to_dict().items():
         tol = 1e-5 if key.endswith("_time_s") and key != "fill_time_s" else 1e-6
         assert table[f"two_body.{key}"].iloc[0] == pytest.approx(want, rel=tol), key
+
+
+def test_no_snatch_velocity_reports_no_snatch() -> None:
+    """With the default snatch_velocity 0 the riser comes taut with no relative speed:
+    no snatch hump (the largest tension in the first half-period is a remnant far below
+    the opening's), so snatch_force_N is 0, its time None, the warning says why, and
+    the opening window starts at line stretch; the batch (compiled kernel) agrees."""
+    from parafill.solve.two_body.one_case import NO_SNATCH
+
+    case = parafill.Case(
+        canopy={"nominal_diameter": 2.4, "drag_area": 3.5, "fill_constant": 8.0,
+                "growth_exponent": 2.0, "mass": 0.4},
+        payload={"mass": 16.9},
+        deployment={"velocity": 25.0, "altitude": 300.0},
+        riser={"length": 6.0, "stiffness": 3.0e4, "damping_ratio": 0.05})
+    res = solve_two_body(case)
+    assert res.snatch_force_N == 0.0 and res.snatch_time_s is None
+    assert NO_SNATCH in res.warnings
+    pb = TwoBodyProblem.from_case(case)
+    assert pb is not None
+    half = tb.half_period(pb.spring_constant, pb.effective_mass)
+    early = res.force_N[res.time_s <= half]
+    assert early.max() < 1e-3 * res.peak_force_N  # no hump: what the window held
+    assert res.opening_force_N is not None and res.opening_force_N > 0.0
+    assert res.opening_time_s is not None and res.opening_time_s > half
+    kicked = solve_two_body(case.with_changes(**{"deployment.snatch_velocity": 3.0}))
+    assert kicked.snatch_force_N > 10.0 and NO_SNATCH not in kicked.warnings
+    from parafill.solve.two_body.many import columns_from_problems, two_body_many
+
+    got = two_body_many(columns_from_problems([pb]))
+    assert got["snatch_force_N"][0] == 0.0 and math.isnan(got["snatch_time_s"][0])
+    assert math.isclose(got["opening_force_N"][0], res.opening_force_N, rel_tol=1e-6)

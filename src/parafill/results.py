@@ -357,7 +357,8 @@ class TwoBodyResult(MethodResult):
 
     snatch_force_N: float = field(metadata=of(Quantity(
         "snatch force (riser, first half-period)", "N")))
-    snatch_time_s: float = field(metadata=of(Quantity("time of the snatch force", "s")))
+    snatch_time_s: float | None = field(metadata=of(Quantity("time of the snatch force",
+                                                             "s")))
     opening_force_N: float | None = field(metadata=of(Quantity("opening force (riser)", "N")))
     opening_time_s: float | None = field(metadata=of(Quantity("time of the opening force", "s")))
     peak_force_N: float = field(metadata=of(PEAK_FORCE))

@@ -26,6 +26,7 @@ from ...models import two_body as tb
 from ..trajectory.arrays import prepare
 from ..trajectory.many import FORMS
 from .many import two_body_many
+from .one_case import NO_SNATCH
 from .setup import DEFAULT_LINE_MATERIAL, MIN_LINES, TwoBodySettings
 
 #: The result's scalar JSON keys (TwoBodyResult.to_dict without the histories).
@@ -214,12 +215,16 @@ def _run(inputs: CaseArrays, idx: NDArray[np.intp], arrays: dict[str, Any],
     end[rows_run] = got["end_time_s"]
     ground = np.zeros(n, dtype=bool)
     ground[rows_run] = got["ground"]
-    _run_warnings(out, ok, c, rated, end, ground & ok)
+    no_snatch = np.zeros(n, dtype=bool)
+    no_snatch[rows_run] = snatch[run] == 0.0
+    _run_warnings(out, ok, c, rated, end, ground & ok, no_snatch & ok)
 
 
 def _run_warnings(out: ArrayOutput, ok: NDArray[np.bool_], c: dict[str, Any],
-                  rated: FloatArray, end: FloatArray, ground: NDArray[np.bool_]) -> None:
+                  rated: FloatArray, end: FloatArray, ground: NDArray[np.bool_],
+                  no_snatch: NDArray[np.bool_]) -> None:
     """one_case.build_result's warnings, from the scalar results."""
+    out.warn(no_snatch, NO_SNATCH)
     out.warn(ok & np.isnan(c["opening_force_N"]), (
         "the riser's half-period pi sqrt(m_eff/k) outlasts the opening: the snatch and the "
         "opening are one hump (opening_force_N not given)"))

@@ -156,8 +156,8 @@ def _pack(cols: Mapping[str, FloatArray], st: TwoBodySettings
     h0 = np.where(constant, 0.0, alt)
     L = c["riser_length"]
     v_c = v - c["snatch_velocity"]
-    Y0 = np.stack([m_c * v_c * ux, m_c * v_c * uh, -L * ux, h0 - L * uh, v * ux, v * uh,
-                   np.zeros(n), h0], axis=1)
+    Y0 = np.stack([m_c * v_c * ux, m_c * v_c * uh, -L * ux, -L * uh, v * ux, v * uh,
+                   np.zeros(n), h0], axis=1)  # the kernel's state: r_c - r_b, not r_c
     return P, np.ascontiguousarray(Y0), errors
 
 
@@ -194,7 +194,7 @@ def two_body_many(cols: Mapping[str, Any], *, settings: TwoBodySettings | None =
     idx = np.flatnonzero(good)
     if idx.size:
         table = log_density_spline(82)
-        S = np.array([st.rtol, st.atol_scale, float(st.history_subdivisions),
+        S = np.array([st.kernel_rtol, st.atol_scale, float(st.history_subdivisions),
                       float(st.max_rhs_evaluations), float(MAX_PIECES)])
         with parallel_region(16):
             out[idx] = solve_all(np.ascontiguousarray(P[idx]), S,
@@ -208,6 +208,7 @@ def two_body_many(cols: Mapping[str, Any], *, settings: TwoBodySettings | None =
     res: dict[str, Any] = {key: np.where(failed, np.nan, out[:, col])
                            for key, col in zip(RESULT_KEYS, _OUT_COLUMNS, strict=True)}
     res["ground"] = ~failed & (out[:, kn.O_GROUND] == 1.0)
+    res["evaluations"], res["steps"] = out[:, kn.O_EVALS], out[:, kn.O_STEPS]
     res["error"] = errors
     return res
 

@@ -31,8 +31,15 @@ from ...results import TwoBodyResult
 from ..trajectory.one_case import _Density
 from .setup import TwoBodyProblem, TwoBodySettings
 
+#: solve_ivp's relative tolerance: its floor (100 eps); the tolerance is in atol
+#: (settings.rtol times each component's size, TwoBodyProblem.error_scales).
+RTOL_FLOOR: float = 100.0 * float(np.finfo(float).eps)
 #: Largest number of pieces of one run (slack-taut restarts included).
 MAX_PIECES: int = 2000
+#: The warning of a run without a snatch (deployment.snatch_velocity = 0).
+NO_SNATCH: str = ("no snatch: deployment.snatch_velocity = 0, the riser comes taut with no "
+                  "relative speed (snatch_force_N 0, no snatch time; the opening window "
+                  "starts at line stretch)")
 
 
 @dataclass
@@ -71,7 +78,8 @@ class TwoBodyIntegrator:
 
     def rates(self, t: float, y: NDArray[np.float64], curve: dag.StageCurve
               ) -> tuple[float, ...]:
-        """The state's rates and the tension at (t, y) (models.two_body.two_body_rates)."""
+        """The rates of the absolute state y (p_c, r_c, v_b, r_b) and the tension at
+        (t, y) (models.two_body.two_body_rates)."""
         pb = self.pb
         cds = float(curve(t))
         rho_c = self.density.rho(float(y[3]))
@@ -92,19 +100,21 @@ class TwoBodyIntegrator:
                     f"t = {t:.4g} s): the riser's period {period:.3g} s "
                     "is far shorter than the opening; a softer or longer riser, or "
                     "drag_area_growth for the rigid system")
-            return self.rates(t, y, curve)[:8]
+            o = self.rates(t, absolute(y), curve)
+            return (o[0], o[1], o[2] - o[6], o[3] - o[7], o[4], o[5], o[6], o[7])
 
         return rhs
 
     def extension(self, y: NDArray[np.float64]) -> float:
-        return float(math.hypot(y[2] - y[6], y[3] - y[7]) - self.pb.riser_length)
+        """d - L [m] at the integrated state y (p_c, r_c - r_b, v_b, r_b)."""
+        return float(math.hypot(y[2], y[3]) - self.pb.riser_length)
 
     def extension_rate(self, t: float, y: NDArray[np.float64], curve: dag.StageCurve
                        ) -> float:
-        """dx/dt [m/s] of the riser's extension, (v_c - v_b) . e."""
-        dx, dh = float(y[2] - y[6]), float(y[3] - y[7])
+        """dx/dt [m/s] of the riser's extension, (v_c - v_b) . e (y integrated)."""
+        dx, dh = float(y[2]), float(y[3])
         d = math.hypot(dx, dh) or 1.0
-        m_cal = self.pb.canopy_mass + self.added_mass(self.density.rho(float(y[3])),
+        m_cal = self.pb.canopy_mass + self.added_mass(self.density.rho(float(y[3] + y[7])),
                                                        float(curve(t)))
         v_cx, v_ch = float(y[0]) / m_cal, float(y[1]) / m_cal
         return ((v_cx - float(y[4])) * dx + (v_ch - float(y[5])) * dh) / d
@@ -123,11 +133,7 @@ class TwoBodyIntegrator:
         from scipy.integrate import solve_ivp
 
         pb, st = self.pb, self.st
-        v0 = pb.rigid.velocity
-        length = max(v0 * (t1 - t0), pb.riser_length, 1.0)
-        m = pb.canopy_mass + pb.body_mass
-        scale = np.array([m * v0, m * v0, length, max(length, abs(float(y0[3]))), v0, v0,
-                          length, max(length, abs(float(y0[7])))])
+        scale = np.array(pb.error_scales())
         events: list[Any] = []
         names: list[str] = []
         if self.c > 0.0:  # the tension jumps by c dx/dt where a damped riser comes taut
@@ -147,8 +153,9 @@ class TwoBodyIntegrator:
             events.append(floor)
             names.append("floor")
         with np.errstate(all="ignore"):
-            sol = solve_ivp(self._rhs(curve), (t0, t1), y0, method=st.method, rtol=st.rtol,
-                            atol=st.atol_scale * scale, dense_output=True,
+            sol = solve_ivp(self._rhs(curve), (t0, t1), y0, method=st.method,
+                            rtol=RTOL_FLOOR, atol=(st.rtol + st.atol_scale) * scale,
+                            dense_output=True,
                             events=events or None)
         if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
             raise SolverError(f"integration of the two-body run failed on t = [{t0:.6g}, "
@@ -160,16 +167,28 @@ class TwoBodyIntegrator:
         return sol, fired, float(sol.t[-1]), sol.y[:, -1].copy()
 
 
+def absolute(y: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The absolute state (p_c, r_c, v_b, r_b) of the integrated one (p_c, r_c - r_b,
+    v_b, r_b), along the first axis."""
+    out = np.array(y, dtype=float)
+    out[2] = out[2] + out[6]
+    out[3] = out[3] + out[7]
+    return out
+
+
 def _initial_state(pb: TwoBodyProblem) -> NDArray[np.float64]:
     """Line stretch: the canopy L behind the body on its path, the riser just taut, the
-    body at v_L and the canopy at v_L - snatch_velocity, both along the path."""
+    body at v_L and the canopy at v_L - snatch_velocity, both along the path; the
+    integrated state (p_c, r_c - r_b, v_b, r_b): the riser's vector is integrated, not
+    the canopy's position, so that its length minus L, the extension, is not the
+    difference of two large numbers."""
     gamma = math.radians(pb.rigid.flight_path_angle_deg)
     ux, uh = math.cos(gamma), -math.sin(gamma)
     h0 = pb.rigid.altitude if pb.rigid.altitude is not None else 0.0
     v_b = pb.rigid.velocity
     v_c = v_b - pb.snatch_velocity
     return np.array([pb.canopy_mass * v_c * ux, pb.canopy_mass * v_c * uh,
-                     -pb.riser_length * ux, h0 - pb.riser_length * uh,
+                     -pb.riser_length * ux, -pb.riser_length * uh,
                      v_b * ux, v_b * uh, 0.0, h0])
 
 
@@ -188,7 +207,7 @@ def _curve(integ: TwoBodyIntegrator, i: int, t_s: float, y: NDArray[np.float64],
     if i == 0:
         v_s = rigid.velocity
     else:
-        rho = integ.density.rho(float(y[3]))
+        rho = integ.density.rho(float(y[3] + y[7]))
         v_s = float(math.hypot(y[0], y[1])) / (pb.canopy_mass
                                                + integ.added_mass(rho, start_area))
     t_f = float(dag.stage_fill_time(stage.fill_constant, stage.diameter, v_s))
@@ -267,7 +286,8 @@ class Samples:
 
 
 def sample(integ: TwoBodyIntegrator, piece: _Piece, t: NDArray[np.float64]) -> Samples:
-    y = np.atleast_2d(piece.sol.sol(t).T).T
+    """The samples at t (in the piece) on its dense output; y absolute."""
+    y = absolute(np.atleast_2d(piece.sol.sol(t).T).T)
     out = [integ.rates(float(tt), y[:, k], piece.curve) for k, tt in enumerate(t.tolist())]
     tension = np.array([o[8] for o in out])
     area = np.asarray(piece.curve(t), dtype=float) * np.ones_like(t)
@@ -340,14 +360,19 @@ def build_result(integ: TwoBodyIntegrator, run: _Run) -> TwoBodyResult:
     full = last.start_time + last.fill_time
     opening_end = full + last.ramp_down_time
     run_end = float(hist.t[-1])
-    snatch_end = min(tb.half_period(integ.k, pb.effective_mass), opening_end, run_end)
-    snatch = max_tension(integ, run, hist, 0.0, snatch_end)
-    assert snatch is not None
+    # no snatch velocity, no snatch: the riser comes taut with no relative speed, the
+    # tension grows with the canopy's drag (a tension in the first half-period is the
+    # opening's, or a numerical remnant of zero); the opening window starts at 0
+    snatch_end = (min(tb.half_period(integ.k, pb.effective_mass), opening_end, run_end)
+                  if pb.snatch_velocity > 0.0 else 0.0)
+    snatch = max_tension(integ, run, hist, 0.0, snatch_end) if snatch_end > 0.0 else None
     opening = max_tension(integ, run, hist, snatch_end, min(opening_end, run_end)) \
         if snatch_end < min(opening_end, run_end) else None
     peak = max_tension(integ, run, hist, 0.0, run_end)
     assert peak is not None
     warnings = list(pb.notes) + run.warnings
+    if snatch is None:
+        warnings.append(NO_SNATCH)
     if opening is None:
         warnings.append("the riser's half-period pi sqrt(m_eff/k) outlasts the opening: the "
                         "snatch and the opening are one hump (opening_force_N not given)")
@@ -366,7 +391,8 @@ def build_result(integ: TwoBodyIntegrator, run: _Run) -> TwoBodyResult:
         warnings.append(f"the body reached the ground at t = {run_end:.4g} s"
                         + (", before full inflation" if run_end < full else ""))
     return TwoBodyResult(
-        snatch_force_N=snatch[0], snatch_time_s=snatch[1],
+        snatch_force_N=0.0 if snatch is None else snatch[0],
+        snatch_time_s=None if snatch is None else snatch[1],
         opening_force_N=None if opening is None else opening[0],
         opening_time_s=None if opening is None else opening[1],
         peak_force_N=peak[0], peak_force_time_s=peak[1],

@@ -42,17 +42,22 @@ MIN_LINES: int = 4
 
 @dataclass(frozen=True)
 class TwoBodySettings:
-    """Integrator settings: rtol, atol_scale (atol = atol_scale x each state's size),
-    method (solve_ivp), gravity [m/s^2]; settle_fill_times: the run goes on this many
-    of the last stage's fill times after the opening has ended; history_subdivisions:
-    samples inside each integrator step in the histories; max_rhs_evaluations: the
-    budget of one run (SolverError beyond it); max_half_periods: the most riser
-    half-periods pi sqrt(m_eff/k) a run may span (a SolverError before integrating:
-    the explicit integrator resolves every oscillation); trajectory: the drag-area-growth
-    settings the set-up shares (ramp-down fraction, stage diameters, fill-time bound)."""
+    """Integrator settings: rtol, the one-case solver's error per step relative to each
+    state's characteristic size (:meth:`TwoBodyProblem.error_scales`; solve_ivp's own
+    relative tolerance is set to its floor), kernel_rtol the same for the compiled
+    kernel (batch, sweeps, Monte Carlo), atol_scale an absolute floor added to both
+    (times the same sizes), method (solve_ivp), gravity [m/s^2]; settle_fill_times:
+    the run goes on this many of the last stage's fill times after the opening has
+    ended; history_subdivisions: samples inside each integrator step in the histories;
+    max_rhs_evaluations: the budget of one run (SolverError beyond it);
+    max_half_periods: the most riser half-periods pi sqrt(m_eff/k) a run may span (a
+    SolverError before integrating: the explicit integrator resolves every
+    oscillation); trajectory: the drag-area-growth settings the set-up shares
+    (ramp-down fraction, stage diameters, fill-time bound)."""
 
-    rtol: float = 1e-9
-    atol_scale: float = 1e-12
+    rtol: float = 1e-10
+    kernel_rtol: float = 1e-9
+    atol_scale: float = 1e-13
     method: str = "DOP853"
     gravity: float = G0
     settle_fill_times: float = 1.0
@@ -95,6 +100,26 @@ class TwoBodyProblem:
     def effective_mass(self) -> float:
         """m_eff = m_c m_b / (m_c + m_b) [kg] (no apparent mass: none at line stretch)."""
         return tb.reduced_mass(self.canopy_mass, self.body_mass)
+
+    def error_scales(self) -> tuple[float, ...]:
+        """The characteristic size of each component of the integrated state (p_c [kg
+        m/s], r_c - r_b [m], v_b [m/s], r_b [m]): the tolerance on each is rtol times it.
+        The canopy's momentum m_c v_L (at line stretch, before it carries air: the
+        smallest; an error in it is an error in the canopy's speed); the body's speed
+        v_L; its position the riser's length (at least 1 m); the riser's vector, whose
+        length minus L is the extension: the extension under the smaller load scale,
+        the snatch dv sqrt(k m_eff) (taken at no less than 5 % of the drag) or the
+        steady drag at line stretch q (C_D S):
+        x_ref = min(q (C_D S), max(dv sqrt(k m_eff), 0.05 q (C_D S))) / k."""
+        r = self.rigid
+        v0 = r.velocity
+        drag = 0.5 * r.density * v0 * v0 * r.full_drag_area
+        k = self.spring_constant
+        snatch = self.snatch_velocity * math.sqrt(k * self.effective_mass)
+        x_ref = min(drag, max(snatch, 0.05 * drag)) / k
+        p = self.canopy_mass * v0
+        length = max(self.riser_length, 1.0)
+        return (p, p, x_ref, x_ref, v0, v0, length, length)
 
     @property
     def damping(self) -> float:
