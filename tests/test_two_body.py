@@ -297,9 +297,11 @@ def test_predict_json_has_the_two_body_key(tmp_path, capsys, monkeypatch) -> Non
                              capsys, monkeypatch)
     assert code == 0, err
     data = json.loads(out)["two_body"]
-    for key in ("snatch_force_N", "snatch_time_s", "opening_force_N", "opening_time_s",
+    for key in ("snatch_force_N", "opening_force_N", "opening_time_s",
                 "peak_force_N", "max_strain", "passes_elongation_at_break", "fill_time_s"):
         assert key in data, key
+    # no snatch_velocity in the example: no snatch, so no snatch time
+    assert data["snatch_force_N"] == 0.0 and "snatch_time_s" not in data
     assert data["riser_length_m"] == 6.0 and data["canopy_mass_kg"] == 1.0
     hist = tmp_path / "h.csv"
     code, _, err = run_cli(["predict", str(path), "--method", "two_body", "--histories",
@@ -357,7 +359,9 @@ def test_no_snatch_velocity_reports_no_snatch() -> None:
     assert pb is not None
     half = tb.half_period(pb.spring_constant, pb.effective_mass)
     early = res.force_N[res.time_s <= half]
-    assert early.max() < 1e-3 * res.peak_force_N  # no hump: what the window held
+    # no hump: in the first half-period the tension only rises (the opening's start)
+    assert early.max() < 0.02 * res.peak_force_N
+    assert np.all(np.diff(early) >= -1e-9 * res.peak_force_N)
     assert res.opening_force_N is not None and res.opening_force_N > 0.0
     assert res.opening_time_s is not None and res.opening_time_s > half
     kicked = solve_two_body(case.with_changes(**{"deployment.snatch_velocity": 3.0}))
