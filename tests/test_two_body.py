@@ -297,9 +297,11 @@ def test_predict_json_has_the_two_body_key(tmp_path, capsys, monkeypatch) -> Non
                              capsys, monkeypatch)
     assert code == 0, err
     data = json.loads(out)["two_body"]
-    for key in ("snatch_force_N", "snatch_time_s", "opening_force_N", "opening_time_s",
+    for key in ("snatch_force_N", "opening_force_N", "opening_time_s",
                 "peak_force_N", "max_strain", "passes_elongation_at_break", "fill_time_s"):
         assert key in data, key
+    # no snatch_velocity in the example: no snatch, so no snatch time
+    assert data["snatch_force_N"] == 0.0 and "snatch_time_s" not in data
     assert data["riser_length_m"] == 6.0 and data["canopy_mass_kg"] == 1.0
     hist = tmp_path / "h.csv"
     code, _, err = run_cli(["predict", str(path), "--method", "two_body", "--histories",
@@ -335,3 +337,37 @@ def test_batch_runs_two_body_with_the_riser_columns() -> None:
     for key, want in one.to_dict().items():
         tol = 1e-5 if key.endswith("_time_s") and key != "fill_time_s" else 1e-6
         assert table[f"two_body.{key}"].iloc[0] == pytest.approx(want, rel=tol), key
+
+
+def test_no_snatch_velocity_reports_no_snatch() -> None:
+    """With the default snatch_velocity 0 the riser comes taut with no relative speed:
+    no snatch hump (the largest tension in the first half-period is a remnant far below
+    the opening's), so snatch_force_N is 0, its time None, the warning says why, and
+    the opening window starts at line stretch; the batch (compiled kernel) agrees."""
+    from parafill.solve.two_body.one_case import NO_SNATCH
+
+    case = parafill.Case(
+        canopy={"nominal_diameter": 2.4, "drag_area": 3.5, "fill_constant": 8.0,
+                "growth_exponent": 2.0, "mass": 0.4},
+        payload={"mass": 16.9},
+        deployment={"velocity": 25.0, "altitude": 300.0},
+        riser={"length": 6.0, "stiffness": 3.0e4, "damping_ratio": 0.05})
+    res = solve_two_body(case)
+    assert res.snatch_force_N == 0.0 and res.snatch_time_s is None
+    assert NO_SNATCH in res.warnings
+    pb = TwoBodyProblem.from_case(case)
+    assert pb is not None
+    half = tb.half_period(pb.spring_constant, pb.effective_mass)
+    early = res.force_N[res.time_s <= half]
+    # no hump: in the first half-period the tension only rises (the opening's start)
+    assert early.max() < 0.02 * res.peak_force_N
+    assert np.all(np.diff(early) >= -1e-9 * res.peak_force_N)
+    assert res.opening_force_N is not None and res.opening_force_N > 0.0
+    assert res.opening_time_s is not None and res.opening_time_s > half
+    kicked = solve_two_body(case.with_changes(**{"deployment.snatch_velocity": 3.0}))
+    assert kicked.snatch_force_N > 10.0 and NO_SNATCH not in kicked.warnings
+    from parafill.solve.two_body.many import columns_from_problems, two_body_many
+
+    got = two_body_many(columns_from_problems([pb]))
+    assert got["snatch_force_N"][0] == 0.0 and math.isnan(got["snatch_time_s"][0])
+    assert math.isclose(got["opening_force_N"][0], res.opening_force_N, rel_tol=1e-6)
