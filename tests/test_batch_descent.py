@@ -1,5 +1,6 @@
 """parafill batch --descent: every method's height lost and landing on each row equal
-predict's on that row's case; the design-load method's height lost beside them."""
+predict's on that row's case (the straight-path methods on arrays, drag-area growth's
+and two_body's landing row by row); the design-load method's height lost beside them."""
 
 from __future__ import annotations
 
@@ -9,7 +10,6 @@ from cli_run import run_cli
 
 from parafill.io.case_file import case_from_dict
 from parafill.many.batch import run_batch
-from parafill.many.batch_descent import add_descent_columns
 from parafill.pipeline import predict
 
 ROWS = pd.DataFrame({
@@ -24,8 +24,7 @@ def test_descent_columns_equal_predict_row_by_row():
     """mass_balance cannot run (no porosity): the row's error names it, and the
     other methods still get their columns."""
     names = ["mass_balance", "knacke", "drag_area_growth", "two_body"]
-    table = run_batch(ROWS, names)
-    out = add_descent_columns(ROWS, table, names)
+    out = run_batch(ROWS, names, descent=True)
     for i in range(2):
         r = ROWS.iloc[i]
         case = case_from_dict({
@@ -46,7 +45,7 @@ def test_descent_columns_equal_predict_row_by_row():
         chosen = out["design_load.method"].iloc[i]
         assert out["design_load.altitude_loss_m"].iloc[i] == pytest.approx(
             pred[chosen]["altitude_loss_m"], rel=1e-9)
-    assert "mass_balance.altitude_loss_m" not in out.columns
+    assert out["mass_balance.altitude_loss_m"].isna().all()
 
 
 def test_cli_batch_descent(tmp_path, capsys, monkeypatch):

@@ -23,14 +23,17 @@ case's wind.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import fields, is_dataclass, replace
 from typing import Any
+
+import numpy as np
 
 from .errors import InputError
 from .inputs import Case
 from .models import wind as wind_model
 from .results import DescentResult
 from .solve.descent import DescentProblem, WindField, descend, still_air
+from .solve.descent_arrays import start_of_descent, straight_fill_end
 
 
 def wind_field(case: Case) -> WindField:
@@ -112,11 +115,20 @@ def fill_end(case: Case, result: Any) -> tuple[DescentProblem, str] | None:
     v_f = getattr(result, "velocity_at_full_inflation_m_s", None)
     if v_f is None and getattr(result, "velocity_m_s", None) is not None:
         v_f = float(result.velocity_m_s[-1])
-    if v_f is None:
-        v_f = d_f / t_f
-    cos_g, sin_g = _direction(dep.flight_path_angle)
-    return replace(base, t0=float(t_f), x0=float(d_f) * cos_g, h0=h_ls - float(d_f) * sin_g,
-                   u0=float(v_f) * cos_g, w0=-float(v_f) * sin_g), "straight"
+    end = straight_fill_end(np.array([float(t_f)]), np.array([float(d_f)]),
+                            np.array([np.nan if v_f is None else float(v_f)]),
+                            np.array([float(dep.flight_path_angle)]))
+    t0, x0, h0, u0, w0 = (float(a[0]) for a in start_of_descent(end, np.array([h_ls])))
+    return replace(base, t0=t0, x0=x0, h0=h0, u0=u0, w0=w0), "straight"
+
+
+def gives_height(result_type: type) -> bool:
+    """True when results of ``result_type`` can give an end state (:func:`fill_end`):
+    a trajectory (``altitude_m`` and ``horizontal_distance_m``) or a fill time and a
+    fill distance, read from the type's fields as fill_end reads them."""
+    names = {f.name for f in fields(result_type)} if is_dataclass(result_type) else set()
+    return {"altitude_m", "horizontal_distance_m"} <= names or (
+        {"fill_time_s", "fill_distance_m"} <= names)
 
 
 def descent_after_fill(case: Case, result: Any) -> DescentResult | None:

@@ -128,8 +128,8 @@ def batch_cmd(
         "codes, explained once in the summary and by `parafill warnings`).")] = False,
     descent: Annotated[bool, typer.Option(
         "--descent", help="Also every method's height lost, time to steady descent and, "
-        "with a ground, to the ground, landing speed and energy, drift (one prediction "
-        "per row: slow).")] = False,
+        "with a ground, to the ground, landing speed and energy, drift (on arrays; "
+        "drag-area growth's and two_body's landing row by row).")] = False,
 ) -> None:
     """Run every case of a table; results appended as <method>.<key> columns.
 
@@ -215,7 +215,7 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
     check_columns(pd.DataFrame(columns=read_header(cases_file)))
     check_table_output(output, [cases_file])
     workers = _parallel(workers, scheduler, console)
-    stream = table_format(output, "-o") != "parquet" and streamable(names) and not descent
+    stream = table_format(output, "-o") != "parquet" and streamable(names)
     if stream:  # the reading starts now, on its own thread, beside the imports below
         size = chunk_size or default_chunk_size(names)
         blocks = prefetch(iter_table_blocks(cases_file, size), ahead=READ_AHEAD)
@@ -225,7 +225,8 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
         settled()
         try:
             rows, failed, backend, legend = _stream(cases_file, blocks, output, names,
-                                                    workers, scheduler, warning_text)
+                                                    workers, scheduler, warning_text,
+                                                    descent)
         finally:
             blocks.close()
         note = f", [red]{failed} with an error (see the 'error' column)[/red]" if failed else ""
@@ -241,19 +242,16 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
     cases = read_table(cases_file)
     settled()
     table = run_batch(cases, names, workers=workers, scheduler=scheduler,
-                      chunk_size=chunk_size, progress=True, warning_text=warning_text)
-    if descent:
-        from ..many.batch_descent import add_descent_columns
-
-        table = add_descent_columns(cases, table, names)
+                      chunk_size=chunk_size, progress=True, warning_text=warning_text,
+                      descent=descent)
     write_table(table, output, [cases_file])
     _summary(table, console, f"cases -> {output}")
     print_left_out(method, console)
 
 
 def _stream(cases_file: Path, blocks: Iterable[Any], output: Path, methods: tuple[str, ...],
-            workers: int | None, scheduler: str | None, warning_text: bool = False
-            ) -> tuple[int, int, str | None, dict[str, str]]:
+            workers: int | None, scheduler: str | None, warning_text: bool = False,
+            descent: bool = False) -> tuple[int, int, str | None, dict[str, str]]:
     """Run and write ``blocks`` (of ``cases_file``) block by block into a temporary file
     renamed onto ``output`` at the end; (rows, rows with an error, kernel backends, the
     legend of the warning codes written)."""
@@ -262,7 +260,8 @@ def _stream(cases_file: Path, blocks: Iterable[Any], output: Path, methods: tupl
 
     total = _count_rows(cases_file)
     results = iter_batch(blocks, methods, workers=workers, scheduler=scheduler,
-                         progress=True, total=total, warning_text=warning_text)
+                         progress=True, total=total, warning_text=warning_text,
+                         descent=descent)
     rows = failed = 0
     backends: set[str] = set()
     legend: dict[str, str] = {}

@@ -329,10 +329,11 @@ def _design_columns(chunk: Chunk, results: Mapping[str, Any], methods: tuple[str
 
 
 # ----------------------------------------------------------------------------- front door
-def run_chunk(frame: pd.DataFrame, methods: tuple[str, ...], warning_text: bool = False
-              ) -> pd.DataFrame:
+def run_chunk(frame: pd.DataFrame, methods: tuple[str, ...], warning_text: bool = False,
+              descent: bool = False) -> pd.DataFrame:
     """One chunk: the input columns, then ``<method>.<key>`` results, warnings (codes, or
-    with ``warning_text`` the sentences), error.
+    with ``warning_text`` the sentences), error. ``descent``: also every method's height
+    lost and landing (:mod:`parafill.many.batch_descent`).
 
     An input ``error`` column (the table reader's message for a malformed row) is not
     an input: a row with a message there is not run, and keeps it as its error."""
@@ -350,6 +351,10 @@ def run_chunk(frame: pd.DataFrame, methods: tuple[str, ...], warning_text: bool 
         for key, arr in output.columns.items():
             results[f"{method}.{key}"] = arr
     results.update(_design_columns(chunk, results, methods))
+    if descent:
+        from .batch_descent import descent_columns
+
+        results.update(descent_columns(_case_arrays(chunk), outputs, results))
     results[WARNINGS_COLUMN] = _warnings_column(chunk, outputs, warning_text)
     errors = defaultdict(list, {i: list(e) for i, e in chunk.errors.items()})
     for i, messages in chunk.method_errors.items():
@@ -426,6 +431,7 @@ def run_batch(
     chunk_size: int | None = None,
     progress: bool = False,
     warning_text: bool = False,
+    descent: bool = False,
 ) -> pd.DataFrame:
     """Run ``methods`` (default: every registered one) on every row of ``cases``.
 
@@ -447,7 +453,8 @@ def run_batch(
     ``error`` column
     in ``cases`` (the table reader's message for a malformed row) is carried over:
     such rows are not run. ``workers`` above the CPUs there are is capped, with a
-    RuntimeWarning.
+    RuntimeWarning. ``descent``: also every method's height lost, steady descent and
+    landing columns (:mod:`parafill.many.batch_descent`).
     """
     from .distributed import check_parallel, map_chunks
 
@@ -461,7 +468,10 @@ def run_batch(
         raise InputError("chunk_size", chunk_size, "must be a whole number >= 1")
     if not isinstance(warning_text, bool):
         raise InputError("warning_text", warning_text, "must be True or False")
-    task = functools.partial(run_chunk, methods=names, warning_text=warning_text)
+    if not isinstance(descent, bool):
+        raise InputError("descent", descent, "must be True or False")
+    task = functools.partial(run_chunk, methods=names, warning_text=warning_text,
+                             descent=descent)
     if len(frame) == 0:
         return task(frame)
     chunks = [frame.iloc[i:i + chunk_size] for i in range(0, len(frame), chunk_size)]
@@ -487,6 +497,7 @@ def iter_batch(
     progress: bool = False,
     total: int | None = None,
     warning_text: bool = False,
+    descent: bool = False,
 ) -> Iterator[pd.DataFrame]:
     """:func:`run_batch` on a stream of blocks (e.g. ``pd.read_csv(..., chunksize=n)``):
     each block is one task, its results are yielded in order, and only a few blocks are
@@ -505,6 +516,7 @@ def iter_batch(
             check_columns(block)
             yield block
 
-    task = functools.partial(run_chunk, methods=names, warning_text=warning_text)
+    task = functools.partial(run_chunk, methods=names, warning_text=warning_text,
+                             descent=descent)
     return imap_chunks(task, checked(), workers=workers, scheduler=scheduler,
                        progress=progress, total=total)

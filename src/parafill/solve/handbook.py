@@ -36,6 +36,7 @@ from ..models import knacke as kn
 from ..models import pflanz as pf
 from ..models.descent import BELOW_STEADY_DESCENT_TEMPLATE, below_steady_descent
 from ..results import EmpiricalResult, KnackeResult, PflanzResult, ThreeStageResult
+from .descent_arrays import fill_end
 
 #: Growth exponents Knacke charts X1 for (NWC TP 6575 Fig 5-51, printed p. 5-59).
 CHARTED_EXPONENTS: tuple[float, float] = (0.5, 2.0)
@@ -203,6 +204,7 @@ def knacke_arrays(inputs: CaseArrays) -> ArrayOutput:
         cx[force], _dynamic_pressure(inputs)[force], cds[force]))
     cols["peak_force_time_s"][force] = fill.fill_time_s[force]
     cols["opening_shock_factor"][force] = cx[force]
+    out.extras.update(fill_end(inputs, cols["fill_time_s"], cols["fill_distance_m"], None))
     out.warnings.extend(fill.warnings)
     _infinite_mass_warnings(inputs, ran, fill.fill_time_s, out)
     _slow_deployment_warnings(inputs, ran, out)
@@ -288,6 +290,9 @@ def pflanz_arrays(inputs: CaseArrays, fill_time: FloatArray | None = None,
     cols["reduction_factor_x1"][r] = x1
     cols["growth_exponent"][r] = j[r]
     cols["fill_time_source"][r] = labels[r]
+    end_speed = np.full(n, np.nan)  # the speed at tau = 1 of run_pflanz's velocity history
+    end_speed[r] = vel * _float(pf.velocity_ratio(np.ones(vel.shape), a, j[r]))
+    out.extras.update(fill_end(inputs, cols["fill_time_s"], cols["fill_distance_m"], end_speed))
     out.warnings.extend(notes, rows=ran)
     _pflanz_warnings(inputs, ran, t_f, out)
     return out

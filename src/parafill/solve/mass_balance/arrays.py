@@ -78,7 +78,23 @@ def mass_balance_arrays(inputs: CaseArrays) -> ArrayOutput:
             for i, message in zip(rows[bad].tolist(), messages, strict=True):
                 output.errors[i].append(message)
     _one_by_one(inputs, np.flatnonzero(ok & ~fast).tolist(), output)
+    _fill_end(inputs, output)
     return output
+
+
+def _fill_end(inputs: CaseArrays, output: ArrayOutput) -> None:
+    """The end-of-fill state (descent_arrays.FILL_END_KEYS) in ``output.extras``: the
+    seed model flies its fill straight along the line-stretch path (vertical at the
+    default 90 deg), ending at its velocity at full inflation."""
+    from ..descent_arrays import fill_end
+
+    out = output.columns
+    speed = out.get("velocity_at_full_inflation_m_s")
+    ran = output.ran
+    output.extras.update(fill_end(
+        inputs, np.where(ran, out["fill_time_s"], np.nan),
+        np.where(ran, out["fill_distance_m"], np.nan),
+        None if speed is None else np.asarray(speed, dtype=float)))
 
 
 def _one_by_one(inputs: CaseArrays, rows: list[int], output: ArrayOutput) -> None:
