@@ -14,6 +14,7 @@ from cli_run import run_cli
 from parafill.errors import InputError
 from parafill.io import read_case
 from parafill.many.sensitivity import (
+    DESIGN_HEIGHT,
     LARGEST_PEAK,
     check_base,
     run_sensitivity,
@@ -178,3 +179,30 @@ def test_cli_with_no_analysable_output_exits_2(case_file, capsys, monkeypatch):
     code, out, err = run_cli(["montecarlo", str(case_file), "--sensitivity", "-n", "16",
                               "--seed", "1", "-m", "knacke"], capsys, monkeypatch)
     assert code == 2 and "no output could be analysed" in err
+
+
+def test_every_method_height_lost_reaches_the_indices(tmp_path):
+    """With a ground, every method that gives a height has ``altitude_loss_m`` indices
+    (the straight-path methods by the array descent, drag-area growth by its own
+    trajectory), and the design-load height is, case by case, the height of the method
+    the rule picked. The height lost by Knacke is n D0 plus the fall from v_L to the
+    5 % band, which depends on the mass: ST(mass) > 0."""
+    path = tmp_path / "ground.toml"
+    path.write_text(CASE.replace("altitude = 6096", "altitude = 6096\nground_altitude = 4000"),
+                    encoding="utf-8")
+    methods = ["mass_balance", "knacke", "pflanz", "drag_area_growth"]
+    case = read_case(path)
+    case = case.model_copy(update={"canopy": case.canopy.model_copy(
+        update={"growth_exponent": 2.0})})
+    result = run_sensitivity(case, 16, seed=2, methods=methods)
+    for m in methods:
+        assert f"{m}.altitude_loss_m" in result.indices, (m, result.not_analysed)
+    assert DESIGN_HEIGHT in result.indices
+    table = result.table
+    for i in range(len(table)):
+        chosen = table["design_load.method"].iloc[i]
+        assert table["design_load.altitude_loss_m"].iloc[i] == \
+            table[f"{chosen}.altitude_loss_m"].iloc[i]
+    assert result.indices["knacke.altitude_loss_m"]["payload.mass"]["ST"] > 0.05
+    assert "drag_area_growth.time_to_ground_s" not in table.columns  # no landing pass
+    assert (table["knacke.altitude_loss_m"] > 8.0 * 8.5344).all()

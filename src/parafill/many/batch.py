@@ -330,10 +330,10 @@ def _design_columns(chunk: Chunk, results: Mapping[str, Any], methods: tuple[str
 
 # ----------------------------------------------------------------------------- front door
 def run_chunk(frame: pd.DataFrame, methods: tuple[str, ...], warning_text: bool = False,
-              descent: bool = False) -> pd.DataFrame:
+              descent: bool | tuple[str, ...] = False) -> pd.DataFrame:
     """One chunk: the input columns, then ``<method>.<key>`` results, warnings (codes, or
     with ``warning_text`` the sentences), error. ``descent``: also every method's height
-    lost and landing (:mod:`parafill.many.batch_descent`).
+    lost and landing (:mod:`parafill.many.batch_descent`; a tuple: only those keys).
 
     An input ``error`` column (the table reader's message for a malformed row) is not
     an input: a row with a message there is not run, and keeps it as its error."""
@@ -354,7 +354,8 @@ def run_chunk(frame: pd.DataFrame, methods: tuple[str, ...], warning_text: bool 
     if descent:
         from .batch_descent import descent_columns
 
-        results.update(descent_columns(_case_arrays(chunk), outputs, results))
+        keys = descent if isinstance(descent, tuple) else None
+        results.update(descent_columns(_case_arrays(chunk), outputs, results, keys))
     results[WARNINGS_COLUMN] = _warnings_column(chunk, outputs, warning_text)
     errors = defaultdict(list, {i: list(e) for i, e in chunk.errors.items()})
     for i, messages in chunk.method_errors.items():
@@ -431,7 +432,7 @@ def run_batch(
     chunk_size: int | None = None,
     progress: bool = False,
     warning_text: bool = False,
-    descent: bool = False,
+    descent: bool | tuple[str, ...] = False,
 ) -> pd.DataFrame:
     """Run ``methods`` (default: every registered one) on every row of ``cases``.
 
@@ -454,7 +455,8 @@ def run_batch(
     in ``cases`` (the table reader's message for a malformed row) is carried over:
     such rows are not run. ``workers`` above the CPUs there are is capped, with a
     RuntimeWarning. ``descent``: also every method's height lost, steady descent and
-    landing columns (:mod:`parafill.many.batch_descent`).
+    landing columns (:mod:`parafill.many.batch_descent`); a tuple of its KEYS: only
+    those (``("altitude_loss_m",)`` skips the row-by-row landing of drag-area growth).
     """
     from .distributed import check_parallel, map_chunks
 
@@ -468,8 +470,9 @@ def run_batch(
         raise InputError("chunk_size", chunk_size, "must be a whole number >= 1")
     if not isinstance(warning_text, bool):
         raise InputError("warning_text", warning_text, "must be True or False")
-    if not isinstance(descent, bool):
-        raise InputError("descent", descent, "must be True or False")
+    from .batch_descent import check_descent
+
+    check_descent(descent)
     task = functools.partial(run_chunk, methods=names, warning_text=warning_text,
                              descent=descent)
     if len(frame) == 0:
@@ -497,7 +500,7 @@ def iter_batch(
     progress: bool = False,
     total: int | None = None,
     warning_text: bool = False,
-    descent: bool = False,
+    descent: bool | tuple[str, ...] = False,
 ) -> Iterator[pd.DataFrame]:
     """:func:`run_batch` on a stream of blocks (e.g. ``pd.read_csv(..., chunksize=n)``):
     each block is one task, its results are yielded in order, and only a few blocks are

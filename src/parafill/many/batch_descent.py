@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..case_arrays import ArrayOutput, CaseArrays
-from ..errors import ParafillError
+from ..errors import InputError, ParafillError
 
 #: The descent keys written per method.
 KEYS: tuple[str, ...] = ("altitude_loss_m", "time_to_steady_descent_s",
@@ -55,8 +55,17 @@ ERROR = "descent.error"
 DESIGN = "design_load.altitude_loss_m"
 
 
+def check_descent(descent: bool | tuple[str, ...]) -> None:
+    """InputError unless ``descent`` (run_batch's) is True, False or a tuple of KEYS."""
+    if isinstance(descent, bool) or (isinstance(descent, tuple) and descent
+                                     and all(k in KEYS for k in descent)):
+        return
+    raise InputError("descent", descent, "must be True, False or a tuple of "
+                     + ", ".join(KEYS))
+
+
 def descent_columns(arrays: CaseArrays, outputs: Sequence[tuple[str, ArrayOutput]],
-                    results: Mapping[str, Any], keys: Sequence[str] = KEYS
+                    results: Mapping[str, Any], keys: Sequence[str] | None = None
                     ) -> dict[str, NDArray[Any]]:
     """The descent columns of one batch chunk (module doc): ``arrays`` the chunk's
     CaseArrays, ``outputs`` each method's array output, ``results`` the chunk's result
@@ -66,6 +75,7 @@ def descent_columns(arrays: CaseArrays, outputs: Sequence[tuple[str, ArrayOutput
     from ..methods import REGISTRY
     from ..solve.descent_arrays import FILL_END_KEYS
 
+    keys = KEYS if keys is None else tuple(keys)
     n = arrays.n
     columns: dict[str, NDArray[Any]] = {}
     errors: dict[int, list[str]] = {}
@@ -76,12 +86,14 @@ def descent_columns(arrays: CaseArrays, outputs: Sequence[tuple[str, ArrayOutput
         if all(k in output.extras for k in FILL_END_KEYS):
             _straight(arrays, output, got, errors, method)
         else:
-            own = [k for k in keys if k in OWN_KEYS and f"{method}.{k}" in results]
+            has_own = f"{method}.altitude_loss_m" in results
+            own = [k for k in keys if k in OWN_KEYS and has_own]
             for k in own:
                 got[k] = np.asarray(results[f"{method}.{k}"], dtype=float).copy()
             wanted = [k for k in keys if k not in own]
-            # without a ground the trajectory methods give no drift here (module doc)
-            rows = output.ran & ~np.isnan(arrays.values["deployment.ground_altitude"])
+            rows = output.ran.copy()
+            if has_own:  # without a ground, a trajectory of its own gives no drift here
+                rows &= ~np.isnan(arrays.values["deployment.ground_altitude"])
             if wanted:
                 _one_by_one(arrays, method, np.flatnonzero(rows).tolist(), wanted, got, errors)
         for k in keys:

@@ -15,9 +15,11 @@ input's ``[uncertainty]`` entry (:func:`inverse_cdf`), so every distribution
 :mod:`parafill.many.montecarlo` samples can be used, not only SALib's own.
 
 Outputs (:func:`run_sensitivity`): every method's ``fill_time_s`` and
-``altitude_loss_m`` and the design load ``design_load_N`` (the safety factor times
-the peak force of the method the design-load rule picks, case by case:
-:mod:`parafill.design`). The estimators need every case solved: an output with a
+``altitude_loss_m`` (the height lost to steady descent, on arrays:
+:mod:`parafill.many.batch_descent`), the design load ``design_load_N`` (the safety
+factor times the peak force of the method the design-load rule picks, case by case:
+:mod:`parafill.design`) and ``design_load_altitude_loss_m``, the height lost by that
+method. The estimators need every case solved: an output with a
 sample that failed, or that does not vary, is listed in ``not_analysed`` with why,
 not given indices. The check against an exact answer is in the tests (the Ishigami
 function, whose indices are known in closed form; docs/descent.md).
@@ -49,6 +51,8 @@ Distribution = tuple[str, Mapping[str, float]]
 
 #: The name of the design-load output.
 LARGEST_PEAK = "design_load_N"
+#: The name of the output of the design-load method's height lost.
+DESIGN_HEIGHT = "design_load_altitude_loss_m"
 #: Per-method result keys analysed.
 METHOD_KEYS: tuple[str, ...] = ("fill_time_s", "altitude_loss_m")
 #: Index names, in the order printed.
@@ -183,7 +187,8 @@ class SensitivityResult:
 
 def sensitivity_outputs(table: pd.DataFrame) -> tuple[dict[str, FloatArray], tuple[str, ...]]:
     """The analysed outputs of a batch table: each method's METHOD_KEYS (methods with a
-    value in some case) and the governing peak force; and the methods it is over."""
+    value in some case), the governing peak force and its method's height lost; and
+    the methods the peak is chosen among."""
     outputs: dict[str, FloatArray] = {}
     for key in METHOD_KEYS:
         for col in table.columns:
@@ -197,10 +202,10 @@ def sensitivity_outputs(table: pd.DataFrame) -> tuple[dict[str, FloatArray], tup
                          if str(c).partition(".")[2] == governing.KEY
                          and not str(c).startswith("design_load.")
                          and pd.to_numeric(table[c], errors="coerce").notna().any())
-    load = "design_load.design_load_N"
-    if load in table.columns and pd.to_numeric(table[load], errors="coerce").notna().any():
-        outputs[LARGEST_PEAK] = pd.to_numeric(table[load], errors="coerce").to_numpy(
-            dtype=float)
+    for name, col in ((LARGEST_PEAK, "design_load.design_load_N"),
+                      (DESIGN_HEIGHT, "design_load.altitude_loss_m")):
+        if col in table.columns and pd.to_numeric(table[col], errors="coerce").notna().any():
+            outputs[name] = pd.to_numeric(table[col], errors="coerce").to_numpy(dtype=float)
     return outputs, peak_methods
 
 
@@ -231,7 +236,7 @@ def run_sensitivity(
     for i, path in enumerate(paths):
         frame[FIELDS[path].column] = design[:, i]
     table = run_batch(frame, methods, workers=workers, scheduler=scheduler,
-                      chunk_size=chunk_size, progress=progress)
+                      chunk_size=chunk_size, progress=progress, descent=("altitude_loss_m",))
     outputs, peak_methods = sensitivity_outputs(table)
     indices, skipped = sobol_indices(paths, outputs, int(seed))
     outside = {p: int(out_of_range(p, design[:, i]).sum()) for i, p in enumerate(paths)}
