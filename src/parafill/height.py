@@ -33,7 +33,7 @@ from .inputs import Case
 from .models import wind as wind_model
 from .results import DescentResult
 from .solve.descent import DescentProblem, WindField, descend, still_air
-from .solve.descent_arrays import start_of_descent, straight_fill_end
+from .solve.fill_end import start_of_descent, straight_fill_end
 
 
 def wind_field(case: Case) -> WindField:

@@ -73,7 +73,7 @@ def descent_columns(arrays: CaseArrays, outputs: Sequence[tuple[str, ArrayOutput
     per-method keys wanted (default all)."""
     from ..height import gives_height
     from ..methods import REGISTRY
-    from ..solve.descent_arrays import FILL_END_KEYS
+    from ..solve.fill_end import FILL_END_KEYS
 
     keys = KEYS if keys is None else tuple(keys)
     n = arrays.n

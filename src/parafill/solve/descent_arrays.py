@@ -1,11 +1,10 @@
 """The descent after the fill on arrays: many rows' height lost, steady descent and
 landing at once, the numbers :func:`parafill.solve.descent.descend` gives row by row.
 
-:func:`straight_fill_end` is the hand-off of a method that flies its fill straight
-along the line-stretch flight path (the seed model, Knacke, Pflanz;
-:func:`parafill.height.fill_end` calls it on one row): the fill ends ``fill_distance_m``
-along that path, at ``fill_time_s``, moving along it at the method's speed at full
-inflation. :func:`descend_many` then gives every row's descent, by one of three paths:
+The hand-off of a method that flies its fill straight along the line-stretch flight
+path (the seed model, Knacke, Pflanz) is :mod:`parafill.solve.fill_end` (re-exported
+here; :func:`parafill.height.fill_end` calls it on one row). :func:`descend_many` then
+gives every row's descent, by one of three paths:
 
 - **closed form** (constant density, still air, a path straight down): the 1-D fall
   m dv/dt = m g - (rho/2)(C_D S) v^2 has v = v_t tanh(g t / v_t + atanh(v0 / v_t))
@@ -36,6 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..constants import G0
+from .fill_end import FILL_END_KEYS, fill_end, path_direction, start_of_descent, straight_fill_end
 
 FloatArray = NDArray[np.float64]
 
@@ -44,71 +44,10 @@ RUN_KEYS: tuple[str, ...] = (
     "steady_time_s", "steady_altitude_m", "steady_drift_m", "ground_time_s",
     "landing_speed_m_s", "landing_descent_rate_m_s", "ground_drift_m",
     "steady_descent_rate_m_s", "ground_x_m", "ground_y_m")
-#: The end-of-fill state an array runner of a straight-path method leaves in its
-#: ``ArrayOutput.extras`` (:func:`straight_fill_end`): time [s from line stretch],
-#: speed along the path [m/s], flight-path angle [deg below horizontal], height lost
-#: and horizontal distance during the fill [m].
-FILL_END_KEYS: tuple[str, ...] = (
-    "fill_end_time_s", "fill_end_speed_m_s", "fill_end_flight_path_angle_deg",
-    "fill_end_height_lost_m", "fill_end_horizontal_m")
 #: The compiled kernel's tolerances (tighter than the one-case solver's 1e-9).
 RTOL, ATOL = 1e-11, 1e-10
 #: Wind: h [m] -> (x, y) [m/s].
 WindFn = Callable[[float], tuple[float, float]]
-
-
-def path_direction(angle_deg: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """(cos, sin) of flight-path angles [deg below horizontal], exact on a vertical path
-    (cos(pi/2) is 6e-17 in floating point, which would give a straight-down case a
-    drift of 1e-15 m)."""
-    angle = np.asarray(angle_deg, dtype=float)
-    vertical = np.abs(np.abs(angle) - 90.0) < 1e-12
-    cos = np.where(vertical, 0.0, np.cos(np.radians(angle)))
-    sin = np.where(vertical, np.copysign(1.0, angle), np.sin(np.radians(angle)))
-    return cos, sin
-
-
-def straight_fill_end(fill_time_s: FloatArray, fill_distance_m: FloatArray,
-                      speed_m_s: FloatArray | None, angle_deg: FloatArray
-                      ) -> dict[str, FloatArray]:
-    """The FILL_END_KEYS of a fill flown straight along the line-stretch path at
-    ``angle_deg``: it ends at t_f, d_f along the path (height lost d_f sin gamma,
-    horizontal distance d_f cos gamma), at ``speed_m_s`` (NaN or None: d_f / t_f, the
-    constant speed of Knacke's infinite mass). NaN where t_f is not > 0 or d_f is NaN."""
-    t_f = np.asarray(fill_time_s, dtype=float)
-    d_f = np.asarray(fill_distance_m, dtype=float)
-    ok = (t_f > 0) & np.isfinite(d_f)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        constant = d_f / t_f
-    v = constant if speed_m_s is None else np.where(np.isnan(speed_m_s), constant,
-                                                    np.asarray(speed_m_s, dtype=float))
-    cos, sin = path_direction(np.broadcast_to(angle_deg, t_f.shape))
-    nan = np.full(t_f.shape, np.nan)
-    return {"fill_end_time_s": np.where(ok, t_f, nan),
-            "fill_end_speed_m_s": np.where(ok, v, nan),
-            "fill_end_flight_path_angle_deg": np.where(ok, angle_deg, nan),
-            "fill_end_height_lost_m": np.where(ok, d_f * sin, nan),
-            "fill_end_horizontal_m": np.where(ok, d_f * cos, nan)}
-
-
-def start_of_descent(end: dict[str, FloatArray], line_stretch_altitude: FloatArray
-                     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-    """(t0, x0, h0, u0, w0) of the descent from a :func:`straight_fill_end` state, the
-    fill having started at ``line_stretch_altitude`` [m] (0 for a relative altitude)."""
-    cos, sin = path_direction(end["fill_end_flight_path_angle_deg"])
-    v = end["fill_end_speed_m_s"]
-    return (end["fill_end_time_s"], end["fill_end_horizontal_m"],
-            line_stretch_altitude - end["fill_end_height_lost_m"], v * cos, -v * sin)
-
-
-def fill_end(inputs: Any, fill_time_s: FloatArray, fill_distance_m: FloatArray,
-             speed_m_s: FloatArray | None) -> dict[str, FloatArray]:
-    """:func:`straight_fill_end` on the rows of ``inputs`` (a
-    :class:`parafill.case_arrays.CaseArrays`) at each row's flight-path angle (default
-    90 deg): what an array runner of a straight-path method puts in its
-    ``ArrayOutput.extras``."""
-    angle = inputs.value_or("deployment.flight_path_angle", 90.0)
-    return straight_fill_end(fill_time_s, fill_distance_m, speed_m_s, angle)
 
 
 def _closed_form(t0: FloatArray, x0: FloatArray, h0: FloatArray, w0: FloatArray,

@@ -36,7 +36,7 @@ from ..models import knacke as kn
 from ..models import pflanz as pf
 from ..models.descent import BELOW_STEADY_DESCENT_TEMPLATE, below_steady_descent
 from ..results import EmpiricalResult, KnackeResult, PflanzResult, ThreeStageResult
-from .descent_arrays import fill_end
+from .fill_end import fill_end
 
 #: Growth exponents Knacke charts X1 for (NWC TP 6575 Fig 5-51, printed p. 5-59).
 CHARTED_EXPONENTS: tuple[float, float] = (0.5, 2.0)

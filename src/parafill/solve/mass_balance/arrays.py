@@ -86,7 +86,7 @@ def _fill_end(inputs: CaseArrays, output: ArrayOutput) -> None:
     """The end-of-fill state (descent_arrays.FILL_END_KEYS) in ``output.extras``: the
     seed model flies its fill straight along the line-stretch path (vertical at the
     default 90 deg), ending at its velocity at full inflation."""
-    from ..descent_arrays import fill_end
+    from ..fill_end import fill_end
 
     out = output.columns
     speed = out.get("velocity_at_full_inflation_m_s")
