@@ -117,11 +117,11 @@ def test_an_error_or_ctrl_c_mid_stream_leaves_the_old_file(cases_csv, tmp_path, 
     real = many_batch.run_chunk
     calls = {"n": 0}
 
-    def interrupted(frame, methods, warning_text=False):
+    def interrupted(frame, methods, warning_text=False, **options):
         calls["n"] += 1
         if calls["n"] == 3:
             raise KeyboardInterrupt
-        return real(frame, methods, warning_text)
+        return real(frame, methods, warning_text, **options)
 
     monkeypatch.setattr(many_batch, "run_chunk", interrupted)
     result = run(["batch", str(cases_csv), "-o", str(out), "-m", "three_stage",
