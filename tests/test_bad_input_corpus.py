@@ -187,9 +187,11 @@ def run_cli(args: list[str], monkeypatch: pytest.MonkeyPatch,
     return Run(0 if info.value.code is None else int(info.value.code), out, err)
 
 
-def _snapshot(folder: Path) -> dict[str, bytes]:
-    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*"))
-            if p.is_file()}
+def _snapshot(folder: Path) -> dict[str, bytes | None]:
+    """Every file's bytes and every directory (None) under ``folder``: a refused command
+    changes no input and leaves no file, and no directory, empty or not."""
+    return {str(p.relative_to(folder)): p.read_bytes() if p.is_file() else None
+            for p in sorted(folder.rglob("*"))}
 
 
 def assert_refused(run: Run, field: str) -> None:

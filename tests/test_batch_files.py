@@ -199,7 +199,6 @@ def test_sigint_mid_stream_leaves_the_old_file(tmp_path, random_cases):
     import signal
     import subprocess
     import sys
-    import time
 
     src, out = tmp_path / "big.csv", tmp_path / "out.csv"
     frame = random_cases(40, seed=5)
@@ -210,11 +209,23 @@ def test_sigint_mid_stream_leaves_the_old_file(tmp_path, random_cases):
     proc = subprocess.Popen([sys.executable, "-m", "parafill", "batch", str(src), "-o",
                              str(out), "-m", "mass_balance", "--chunk-size", "200"],
                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and not list(tmp_path.glob(".out.csv.*")):
-        time.sleep(0.05)  # the temporary file appears once the run has started writing
-    assert list(tmp_path.glob(".out.csv.*")), "the run never started writing"
-    time.sleep(0.5)
+    def writing() -> bool:  # rows in the temporary file beside the target
+        for part in tmp_path.glob(".out.csv.*"):
+            try:
+                if part.stat().st_size > 0:
+                    return True
+            except FileNotFoundError:  # renamed into place: the run ended
+                pass
+        return False
+
+    for _ in range(1200):  # a bounded count of waits on the process, no clock read
+        if writing() or proc.poll() is not None:
+            break
+        try:
+            proc.wait(timeout=0.05)
+        except subprocess.TimeoutExpired:
+            pass
+    assert writing(), "the run never started writing"
     proc.send_signal(signal.SIGINT)
     proc.wait(timeout=60)
     assert proc.returncode != 0

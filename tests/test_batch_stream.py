@@ -189,31 +189,37 @@ def test_the_help_gives_the_default_chunk_size():
 def test_the_reader_starts_at_the_call_reads_ahead_boundedly_and_stops_on_close() -> None:
     """prefetch reads before the first block is asked for (beside the kernels' loading),
     at most ``ahead`` blocks (plus the one waiting to be queued), raises the reader's
-    error at its turn, and close() stops the thread."""
+    error at its turn, and close() stops the thread. No sleep: the reader is blocked on
+    its full queue (nothing takes from it), so what it made is exact; the waits are
+    bounds against a hang, not measured."""
     import threading
-    import time
 
     made: list[int] = []
-    started = threading.Event()
+    more = threading.Condition()
 
     def blocks(n: int, fail_at: int | None = None):  # type: ignore[no-untyped-def]
         for k in range(n):
-            started.set()
             if k == fail_at:
                 raise InputError("cases file", "x.csv", "cannot be read from line 3 on")
-            made.append(k)
+            with more:
+                made.append(k)
+                more.notify_all()
             yield pd.DataFrame({"k": [k]})
 
+    def made_at_least(count: int) -> bool:
+        with more:
+            return more.wait_for(lambda: len(made) >= count, timeout=60.0)
+
     reader = tables.prefetch(blocks(100), ahead=3)
-    assert started.wait(5.0)  # nothing asked for yet
-    time.sleep(0.3)
-    assert 3 <= len(made) <= 5  # bounded: the queue, and one block waiting to go in
+    # nothing asked for yet: three blocks queued and the fourth waiting to go in
+    assert made_at_least(4)
+    assert len(made) == 4 and reader._items.full()  # and no further: the queue is full
     assert int(next(reader)["k"].iloc[0]) == 0
+    assert made_at_least(5)  # the room taken: one more read
     reader.close()
-    time.sleep(0.3)
-    stopped_at = len(made)
-    time.sleep(0.3)
-    assert len(made) == stopped_at < 100
+    reader._thread.join(timeout=60.0)
+    assert not reader._thread.is_alive()  # close() stopped the reader
+    assert len(made) == 5
     with pytest.raises(StopIteration):
         next(reader)
 

@@ -4,7 +4,6 @@ chunk's turn, one kernel at a time, and the compiled kernels release the interpr
 from __future__ import annotations
 
 import threading
-import time
 
 import numpy as np
 import pandas as pd
@@ -18,13 +17,25 @@ def _frames(n: int) -> list[pd.DataFrame]:
     return [pd.DataFrame({"k": [k]}) for k in range(n)]
 
 
+#: The longest any test here waits for another thread (a bound against a hang, never
+#: a measured time: every wait ends as soon as the other thread has done its part).
+WAIT_S = 60.0
+
+
 def test_chunks_come_back_in_order_whatever_their_time() -> None:
+    done = [threading.Event() for _ in range(10)]
+    order: list[int] = []
+
     def fn(frame: pd.DataFrame) -> pd.DataFrame:
         k = int(frame["k"].iloc[0])
-        time.sleep(0.02 if k % 2 == 0 else 0.0)  # even chunks finish after the next one
+        if k % 2 == 0 and k + 1 < 9:  # even chunks finish after the next one
+            assert done[k + 1].wait(WAIT_S), f"chunk {k + 1} never ran beside chunk {k}"
+        order.append(k)
+        done[k].set()
         return frame.assign(thread=threading.current_thread().name)
 
     out = list(distributed.imap_chunks(fn, _frames(9)))
+    assert order[:2] == [1, 0]  # finished out of order, yielded in order
     assert [int(f["k"].iloc[0]) for f in out] == list(range(9))
     names = {f["thread"].iloc[0] for f in out}
     assert all(name.startswith("parafill-chunk") for name in names)
@@ -34,6 +45,7 @@ def test_chunks_come_back_in_order_whatever_their_time() -> None:
 def test_at_most_two_chunks_run_at_once_and_an_error_stops_the_rest() -> None:
     running, peak, started = [0], [0], []
     lock = threading.Lock()
+    together = threading.Barrier(distributed.LOCAL_THREADS, timeout=WAIT_S)
 
     def fn(frame: pd.DataFrame) -> pd.DataFrame:
         k = int(frame["k"].iloc[0])
@@ -41,7 +53,8 @@ def test_at_most_two_chunks_run_at_once_and_an_error_stops_the_rest() -> None:
             started.append(k)
             running[0] += 1
             peak[0] = max(peak[0], running[0])
-        time.sleep(0.01)
+        if k < distributed.LOCAL_THREADS:
+            together.wait()  # the first chunks run at once (BrokenBarrierError if not)
         with lock:
             running[0] -= 1
         if k == 3:
@@ -53,7 +66,7 @@ def test_at_most_two_chunks_run_at_once_and_an_error_stops_the_rest() -> None:
         for frame in distributed.imap_chunks(fn, _frames(50)):
             got.append(int(frame["k"].iloc[0]))
     assert got == [0, 1, 2]
-    assert peak[0] <= distributed.LOCAL_THREADS
+    assert peak[0] == distributed.LOCAL_THREADS
     assert max(started) <= 3 + distributed.LOCAL_THREADS  # the rest never started
 
 

@@ -82,7 +82,19 @@ def _show_warning(message: Any, category: type[Warning], filename: str, lineno: 
     _original_showwarning(message, category, filename, lineno, file, line)
 
 
+def _made_directories(remove: bool) -> None:
+    """Forget (at the start) or remove (on a failure) the output directories the command
+    made (parafill.io.atomic.make_directory): a failed command leaves none behind."""
+    atomic = sys.modules.get("parafill.io.atomic")  # not loaded: no directory was made
+    if atomic is not None:
+        if remove:
+            atomic.remove_made_directories()
+        else:
+            atomic.MADE_DIRECTORIES.clear()
+
+
 def _fail(message: str, code: int = 2) -> None:
+    _made_directories(remove=True)
     print(f"parafill: error: {plain(' '.join(message.split()))}", file=sys.stderr)
     sys.exit(code)
 
@@ -112,6 +124,7 @@ def _interrupted(how: str, code: int) -> None:
     are absent; an earlier file at such a path is as it was)."""
     from ..io.atomic import ABANDONED
 
+    _made_directories(remove=True)
     kept = ""
     if ABANDONED:
         paths = ", ".join(sorted(str(p) for p in ABANDONED))
@@ -139,6 +152,7 @@ def main() -> None:
         signal.signal(signal.SIGTERM, _terminate)
     except ValueError:  # not the main thread of the main interpreter
         pass
+    _made_directories(remove=False)
     try:
         code = app(standalone_mode=False)
         if code == 130:  # typer turns Ctrl-C into exit code 130, silently

@@ -271,9 +271,10 @@ def reconstruct_cmd(
     written = []
     if plot_dir is not None:
         from ..calibrate.plot import plot_reconstruction
+        from ..io.atomic import make_directory
 
         fig = plot_reconstruction(rec)
-        plot_dir.mkdir(exist_ok=True)
+        make_directory(plot_dir, "--plot")
         path = plot_dir / "reconstruct.png"
         save_figure(fig, path)
         written.append(path)
@@ -353,7 +354,9 @@ def calibrate_cmd(
              for g, c in result.cases.items()}
     written = []
     if output is not None:
-        output.mkdir(exist_ok=True)
+        from ..io.atomic import make_directory
+
+        make_directory(output, "-o")
         inputs = {p.resolve() for t in tests for p in (t.record, t.case)}
         names = group_file_names(list(texts))
         for group, text in texts.items():

@@ -122,11 +122,9 @@ def _plot_dir(plot_dir: Path) -> Path:
 
     if plot_dir.exists() and not plot_dir.is_dir():
         raise InputError("--plot", str(plot_dir), "must be a directory, not a file")
-    try:
-        plot_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError("--plot", str(plot_dir),
-                         f"cannot be created ({exc.strerror or exc})") from None
+    from ..io.atomic import make_directory
+
+    make_directory(plot_dir, "--plot")
     if not os.access(plot_dir, os.W_OK):
         raise InputError("--plot", str(plot_dir), "is not writable")
     return plot_dir

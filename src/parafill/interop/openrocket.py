@@ -48,7 +48,7 @@ from ..atmosphere import density
 from ..constants import G0, RHO0
 from ..errors import InputError, ParafillError, check_path, check_type
 from ..inputs import MAX_NAME_LENGTH, Canopy, Case, Deployment, Payload
-from ..io.atomic import write_text_atomic
+from ..io.atomic import make_directory, write_text_atomic
 from ..io.case_file import case_to_toml
 from ..pipeline import Prediction, predict
 from ._ork_format import (
@@ -601,7 +601,7 @@ def write_case_files(analysis: OpenRocketAnalysis, out_dir: str | Path,
                          f"{len(targets)} case files do): parafill does not write over them",
                          "give --force to replace them, or another -o directory")
     if targets:
-        out.mkdir(parents=True, exist_ok=True)
+        make_directory(out, "-o")
     source = Path(analysis.document.file).name
     for target, dc in targets:
         write_text_atomic(target, case_file_text(dc, source), field="-o")

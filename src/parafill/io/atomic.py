@@ -22,6 +22,11 @@ from ..errors import InputError
 #: that the command can say which files it did not write.
 ABANDONED: set[Path] = set()
 
+#: The topmost directory each :func:`make_directory` call created, so that a command
+#: that fails removes what it made (:func:`remove_made_directories`): none is left
+#: behind, empty or holding part of the output.
+MADE_DIRECTORIES: list[Path] = []
+
 
 def _same_file(a: Path, b: Path) -> bool:
     try:
@@ -168,3 +173,36 @@ def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+def make_directory(target: str | os.PathLike[str], field: str = "output") -> Path:
+    """``target`` as a directory for output files, created (with missing parents) if
+    absent; the topmost directory made is kept in :data:`MADE_DIRECTORIES`, so a
+    command that fails can remove it. InputError when ``target`` is a file or cannot
+    be created."""
+    path = Path(target)
+    if path.is_dir():
+        return path
+    if path.exists():
+        raise InputError(field, str(path), "a directory", "it is a file")
+    top = path
+    for parent in path.parents:
+        if parent.exists():
+            break
+        top = parent
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(field, str(path), "a directory parafill can create",
+                         f"{exc.strerror or exc}") from None
+    MADE_DIRECTORIES.append(top)
+    return path
+
+
+def remove_made_directories() -> None:
+    """Remove every directory :func:`make_directory` made since the list was last
+    cleared, with what was written in it (a command failed: nothing it made stays)."""
+    import shutil
+
+    while MADE_DIRECTORIES:
+        shutil.rmtree(MADE_DIRECTORIES.pop(), ignore_errors=True)

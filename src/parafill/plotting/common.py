@@ -66,15 +66,8 @@ def save_figure(fig: Figure, path: Path) -> Path:
 
 
 def prepare_dir(out_dir: Path, field: str = "--out") -> Path:
-    """``out_dir``, created if needed; InputError if it cannot be."""
-    from ..errors import InputError
+    """``out_dir``, created if needed (:func:`parafill.io.atomic.make_directory`: a
+    failed command removes it again); InputError if it cannot be."""
+    from ..io.atomic import make_directory
 
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(field, str(out), "must be a directory", "it is a file")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(field, str(out),
-                         f"cannot create the directory ({exc.strerror or exc})") from None
-    return out
+    return make_directory(out_dir, field)

@@ -26,13 +26,9 @@ if TYPE_CHECKING:
 
 def figure_dir(out_dir: str | Path, field: str = "--plot") -> Path:
     """The figure directory, made if missing (InputError naming why it cannot be)."""
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(field, str(out), "must be a directory parafill can write figures in",
-                         f"{exc.strerror or exc}") from None
-    return out
+    from ..io.atomic import make_directory
+
+    return make_directory(out_dir, field)
 
 
 def save_figure(fig: Any, path: Path, field: str = "--plot") -> Path:

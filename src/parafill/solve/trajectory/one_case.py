@@ -15,6 +15,7 @@ area or no fill constant (from the case, its reefing stages or the catalogue).
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -89,6 +90,10 @@ class _Density:
             # the table's range: a trial stage of a step may overshoot it, where the
             # cubic's extrapolation would overflow
             self.lo, self.hi = float(self.spline.x[0]), float(self.spline.x[-1])
+            # the spline's pieces as floats: rho(h) of one state without scipy's call
+            # overhead (about 60 us a call, most of a two-body step at altitude)
+            self._x = self.spline.x.tolist()
+            self._c = self.spline.c.T.tolist()
         _check_ground(problem.altitude, problem.ground_altitude)
         #: The run stops here [m]: the ground, else the bottom of the atmosphere model.
         self.ground = problem.ground_altitude
@@ -98,7 +103,13 @@ class _Density:
     def rho(self, h: float) -> float:
         if self.constant:
             return self.rho0
-        return math.exp(float(self.spline(min(max(h, self.lo), self.hi))))
+        # the spline's value as scipy's PPoly computes it (same piece, same sums)
+        h = min(max(h, self.lo), self.hi)
+        i = min(max(bisect.bisect_right(self._x, h) - 1, 0), len(self._c) - 1)
+        c0, c1, c2, c3 = self._c[i]
+        d = h - self._x[i]
+        z = d * d
+        return math.exp(c3 + c2 * d + c1 * z + c0 * (z * d))
 
     def rho_array(self, h: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.constant:

@@ -57,7 +57,7 @@ class TwoBodySettings:
     gravity: float = G0
     settle_fill_times: float = 1.0
     history_subdivisions: int = 4
-    max_rhs_evaluations: int = 1_000_000
+    max_rhs_evaluations: int = 100_000
     max_half_periods: float = 2.0e4
     trajectory: TrajectorySettings = TrajectorySettings()
 
