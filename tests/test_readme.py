@@ -54,7 +54,8 @@ def test_ci_installs_as_the_readme_says_from_exact_pins() -> None:
 
 def test_the_readme_states_what_ci_runs() -> None:
     """Every check .ci/run runs after installing appears verbatim in the README, and
-    the checks include lint, types, the suite, the doctests and a numba-less pass."""
+    the checks include lint, types, the suite, the doctests, a numba-less pass and the
+    kernel tests with numba's compiler off, all under coverage with a floor."""
     script = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
     lines = [line.strip() for line in script.splitlines()]
     steps = lines[lines.index(INSTALL) + 1:]
@@ -63,8 +64,9 @@ def test_the_readme_states_what_ci_runs() -> None:
     for step in steps:
         assert step in section, step
     text = "\n".join(steps)
-    for needed in ("ruff check", "mypy", "lint-imports", "python -m pytest -n 2\n",
-                   "--doctest-modules", "PARAFILL_NO_NUMBA=1"):
+    for needed in ("ruff check", "mypy", "lint-imports", "python -m pytest -n 2 --cov ",
+                   "--doctest-modules", "PARAFILL_NO_NUMBA=1", "NUMBA_DISABLE_JIT=1",
+                   "--cov-append", "--cov-fail-under="):
         assert needed in text + "\n", needed
 
 

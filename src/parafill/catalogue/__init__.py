@@ -19,7 +19,7 @@ from functools import cache
 from importlib import resources
 from typing import Any
 
-from ..errors import InputError
+from ..errors import InputError, check_type
 from ..inputs import Case
 
 __all__ = ["CanopyType", "all_types", "assumed_supplied", "assumption_note",
@@ -177,6 +177,7 @@ def lookup(type_key: str) -> CanopyType:
 def assumed_supplied(case: Case) -> tuple[str, ...]:
     """The canopy keys the catalogue filled in ``case`` with a value that is parafill's
     assumption, not a published one (the type's ``assumed`` fields)."""
+    check_type(case, Case, "case", "a parafill.Case")
     if case.canopy.type is None:
         return ()
     entry = lookup(case.canopy.type)
@@ -207,6 +208,7 @@ def fill_from_catalogue(case: Case) -> Case:
     value). The returned case's ``catalogue_supplied`` lists the keys filled.
     A case without ``canopy.type`` is returned unchanged.
     """
+    check_type(case, Case, "case", "a parafill.Case")
     if case.canopy.type is None:
         return case
     entry = lookup(case.canopy.type)

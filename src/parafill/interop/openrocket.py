@@ -340,6 +340,7 @@ def deployment_states(doc: OrkDocument, simulation: str | None = None
     A parachute with no deployment event in a simulation still gets a state, with
     the quantities the file does not give left None and a note saying why.
     """
+    check_type(doc, OrkDocument, "doc", "an OrkDocument (parafill.interop.openrocket.read_ork)")
     sims = doc.simulations
     if simulation is not None:
         sims = tuple(s for s in sims if s.name == simulation)
@@ -466,6 +467,7 @@ def slow_opening_caution(case: Case) -> str | None:
     """A warning when the deployment speed v_L is below the canopy's steady descent
     rate v_e = sqrt(2 m g0/(rho C_D S)): the canopy then opens while the system falls
     and speeds up, which the fill-time laws t_f ~ D0/v_L do not describe."""
+    check_type(case, Case, "case", "a parafill.Case")
     v_L = case.deployment.velocity
     if case.canopy.drag_area is None:
         return None
@@ -589,7 +591,9 @@ def write_case_files(analysis: OpenRocketAnalysis, out_dir: str | Path,
     the analysed file) is refused, and so is one that exists already (a case file a
     user may have edited) unless ``force``. Returns the paths written.
     """
-    out = check_case_dir(out_dir)
+    check_type(analysis, OpenRocketAnalysis, "analysis",
+               "an OpenRocketAnalysis (parafill.interop.openrocket.analyse_ork)")
+    out = check_case_dir(check_path(out_dir, "out_dir"))
     protected = {Path(p).resolve() for p in (*inputs, analysis.document.file)}
     targets = case_file_targets(analysis, out)
     for target, _ in targets:

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from ..errors import InputError
+from ..errors import InputError, check_type
 from ..inputs import Case
 from ..io.fields import FIELDS, TEXT_FIELDS, FieldSpec, resolve
 from .batch import as_frame, run_batch
@@ -137,6 +137,10 @@ def run_sweep(
     progress: bool = False,
 ) -> pd.DataFrame:
     """The sweep table: one row per grid point (see :func:`parafill.many.batch.run_batch`)."""
+    check_type(case, Case, "case", "a parafill.Case")
+    if not (isinstance(varies, Sequence) and not isinstance(varies, str)
+            and all(isinstance(v, Vary) for v in varies)):
+        raise InputError("varies", varies, "must be a list of parafill.vary(...) values")
     frame = sweep_frame(case, varies)
     return run_batch(frame, methods, workers=workers, scheduler=scheduler,
                      chunk_size=chunk_size, progress=progress)

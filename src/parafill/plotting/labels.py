@@ -7,6 +7,8 @@
 
 from __future__ import annotations
 
+from ..errors import InputError
+
 #: Case keys: dotted path -> label with symbol and SI unit.
 FIELD_LABELS: dict[str, str] = {
     "canopy.nominal_diameter": "Nominal diameter D0 [m]",
@@ -59,6 +61,8 @@ def _by_alias() -> dict[str, str]:
 def axis_label(name: str) -> str:
     """A human label with its unit for a case key or result column; unknown names are
     returned as given."""
+    if not isinstance(name, str):
+        raise InputError("name", name, "must be a case key or result column name (text)")
     if name in FIELD_LABELS:
         return FIELD_LABELS[name]
     aliases = _by_alias()
@@ -78,5 +82,8 @@ def method_label(key: str) -> str:
     """A short legend name for a method key: its registry record's label
     (:attr:`parafill.methods.Method.legend`; the key itself when not registered)."""
     from ..methods import label_of
+
+    if not isinstance(key, str):
+        raise InputError("key", key, "must be a method name (text)")
 
     return label_of(key)

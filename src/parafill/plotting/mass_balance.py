@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError
+from ..errors import InputError, check_type
 from ..inputs import Case
 from ..results import MassBalanceResult
 from .common import check_targets, new_axes, prepare_dir, save_figure, set_title
@@ -48,6 +48,7 @@ def plot_velocity(result: MassBalanceResult, ax: Axes | None = None,
                   case_name: str | None = None) -> Figure:
     """System velocity v [m/s] vs time t [s] from line stretch to full inflation
     (paper Fig 1). The area under the curve is the fill distance."""
+    check_type(result, MassBalanceResult, "result", "a MassBalanceResult")
     fig, ax = _axes(ax)
     ax.plot(result.time_s, result.velocity_m_s, color="C0",
             label=f"v(t); fill distance {result.fill_distance_m:.4g} m")
@@ -71,6 +72,7 @@ def plot_volume_trials(case: Case, trials_s: Sequence[float], ax: Axes | None = 
 
     The trial whose end volume meets V_max first is the fill time.
     """
+    check_type(case, Case, "case", "a parafill.Case")
     from ..solve.mass_balance import MassBalanceProblem, trial_history
 
     problem = MassBalanceProblem.from_case(case)
@@ -97,6 +99,7 @@ def plot_force(result: MassBalanceResult, ax: Axes | None = None,
                case_name: str | None = None) -> Figure:
     """The model's drag force F = (rho/2)(C_D S)max T v^2 [N] vs time t [s]
     (paper Eq 19 times v^2), with the peak marked. No overinflation is modelled."""
+    check_type(result, MassBalanceResult, "result", "a MassBalanceResult")
     fig, ax = _axes(ax)
     ax.plot(result.time_s, result.force_N, color="C3", label="drag force F(t)")
     ax.plot([result.peak_force_time_s], [result.peak_force_N], "o", color="C3",
@@ -115,6 +118,8 @@ def default_trials(case: Case, result: MassBalanceResult) -> list[float]:
     """Trial fill times for :func:`plot_volume_trials` [s]: the paper-steps fill
     time t_p and t_p - 3 and t_p - 6 search steps (0.38, 0.35, 0.32 s for the C-9,
     as in paper Fig 2); t_f * (0.84, 0.92, 1.0) if any of those would be <= 0."""
+    check_type(case, Case, "case", "a parafill.Case")
+    check_type(result, MassBalanceResult, "result", "a MassBalanceResult")
     from ..solve.mass_balance import MassBalanceSettings
 
     step = MassBalanceSettings().paper_step_s
@@ -152,6 +157,8 @@ def _paper_step_fill_time(case: Case, result: MassBalanceResult, step: float) ->
 def check_trials(trials: Sequence[float] | None) -> None:
     """Trial fill times for the volume figure: at most :data:`MAX_TRIALS`, each finite
     and within :data:`TRIAL_RANGE_S`; InputError names ``--trial``."""
+    if trials is not None and not isinstance(trials, list | tuple):
+        raise InputError("--trial", trials, "must be a list of trial fill times [s] or None")
     if not trials:
         return
     if len(trials) > MAX_TRIALS:
@@ -177,6 +184,7 @@ def write_core_figures(case: Case, out_dir: Path, trials: list[float] | None,
     :func:`default_trials`), checked by :func:`check_trials`. ``inputs``: files the
     figures must not overwrite. Each figure is complete or not written.
     """
+    check_type(case, Case, "case", "a parafill.Case")
     from ..solve.mass_balance import solve_mass_balance
 
     check_trials(trials)

@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from ..constants import G0
-from ..errors import InputError
+from ..errors import InputError, check_type
 from .read import FloatArray, Record
 
 #: Below this sample rate [Hz] the record is not filtered.
@@ -160,6 +160,7 @@ class TraceEvents:
 
 def cutoff_for(sample_rate_hz: float) -> float | None:
     """The low-pass cut-off [Hz] for a sample rate (module doc), None: no filter."""
+    check_type(sample_rate_hz, (int, float), "sample_rate_hz", "a number [Hz]")
     if sample_rate_hz < UNFILTERED_BELOW_HZ:
         return None
     return min(CUTOFF_FRACTION * sample_rate_hz, CUTOFF_MAX_HZ)
@@ -167,6 +168,7 @@ def cutoff_for(sample_rate_hz: float) -> float | None:
 
 def filtered(record: Record) -> tuple[FloatArray, FloatArray, float | None]:
     """(uniform times [s], zero-phase low-passed force [N], cut-off [Hz] or None)."""
+    check_type(record, Record, "record", "a parafill.records.Record")
     from scipy.signal import butter, sosfiltfilt
 
     t, f = record.time_s, record.force_N
@@ -319,6 +321,8 @@ def find_events(record: Record, ctx: OpeningContext, line_stretch_s: float | Non
     """The events of the opening in ``record`` (module doc); InputError when the
     record holds no opening. ``unit`` names the signal's unit in the messages ("m/s^2"
     for a record of specific force without a mass)."""
+    check_type(record, Record, "record", "a parafill.records.Record")
+    check_type(ctx, OpeningContext, "ctx", "an OpeningContext")
     record = _segment(record, window_s)
     t_all, f_all = record.time_s, record.force_N
     warnings = list(record.notes)

@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError
+from ..errors import InputError, check_type
 from ..io.atomic import atomic_path, check_output
 
 if TYPE_CHECKING:
@@ -77,6 +77,9 @@ def method_histories(pred: Prediction) -> dict[str, dict[str, FloatArray]]:
     Only methods whose result has a ``time_s`` array; only the quantities of
     :data:`QUANTITIES` the method has, in that order.
     """
+    from ..pipeline import Prediction
+
+    check_type(pred, Prediction, "pred", "a parafill.Prediction")
     out: dict[str, dict[str, FloatArray]] = {}
     for key, result in pred.results.items():
         time = getattr(result, "time_s", None)
@@ -113,6 +116,9 @@ def histories_table(pred: Prediction, layout: str = "wide") -> pd.DataFrame:
 
     Raises InputError when no method of ``pred`` has histories or the layout is unknown.
     """
+    from ..pipeline import Prediction
+
+    check_type(pred, Prediction, "pred", "a parafill.Prediction")
     import pandas as pd
 
     if layout not in ("wide", "long"):
@@ -149,7 +155,6 @@ def write_histories(pred: Prediction, path: str | Path, layout: str = "wide",
     columns, nulls for missing values (needs pyarrow: ``pip install parafill[parquet]``).
     ``inputs``: files that must not be overwritten (InputError naming ``option``).
     """
-    from ..errors import check_type
     from ..pipeline import Prediction
 
     check_type(pred, Prediction, "pred", "a Prediction (parafill.predict)")

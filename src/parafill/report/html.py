@@ -22,7 +22,7 @@ from html import escape
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError, check_type
+from ..errors import InputError, check_path, check_type
 from ..io.atomic import check_output, write_text_atomic
 from ..io.units import check_system
 from .figures import overlay_svg, plotted_quantities
@@ -372,5 +372,5 @@ def write_report(path: str | Path, sections: Sequence[SectionLike], title: str =
                  generated: _dt.datetime | None = None, units: str = "si") -> Path:
     """:func:`render_report` written to ``path`` atomically; never over one of ``inputs``
     (InputError naming ``option``)."""
-    out = check_output(path, inputs, option)
+    out = check_output(check_path(path, "path"), inputs, option)
     return write_text_atomic(out, render_report(sections, title, generated, units), option)

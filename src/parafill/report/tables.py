@@ -10,6 +10,7 @@ import math
 from html import escape
 from typing import TYPE_CHECKING, Any
 
+from ..errors import check_type
 from ..io.units import display
 from ..labels import label_and_unit
 from .labels import COMPARED, method_title, pretty_unit, result_label, result_unit
@@ -169,6 +170,9 @@ _NB_STYLE = ("<style>.parafill-nb table{border-collapse:collapse;margin:.3em 0}"
 
 def prediction_html(pred: Prediction) -> str:
     """A Prediction for Jupyter: its case name, the methods side by side, the notes."""
+    from ..pipeline import Prediction
+
+    check_type(pred, Prediction, "pred", "a parafill.Prediction")
     supplied = ""
     if pred.case.catalogue_supplied:
         supplied = (f"<p>From the catalogue ({escape(str(pred.case.canopy.type))}): "
@@ -194,6 +198,9 @@ def montecarlo_table(result: MonteCarloResult) -> str:
 
 def montecarlo_html(result: MonteCarloResult) -> str:
     """A Monte Carlo result for Jupyter: the run, the failures, the statistics table."""
+    from ..many.montecarlo import MonteCarloResult
+
+    check_type(result, MonteCarloResult, "result", "a parafill.MonteCarloResult")
     inputs = ", ".join(f"{escape(path)} ({escape(str(entry.get('distribution')))})"
                        for path, entry in result.uncertainty.items())
     outside = ", ".join(f"{escape(p)}: {n}" for p, n in result.out_of_range.items() if n)

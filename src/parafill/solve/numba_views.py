@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from numba import carray, njit, types
 from numba.core import cgutils
+from numba.core import config as numba_config
 from numba.extending import intrinsic
 
 _JIT: dict[str, Any] = {"cache": True, "error_model": "numpy"}
@@ -44,3 +45,16 @@ def slab(work: Any, offset: int, shape: Any) -> Any:
     (valid while work lives)."""
     return carray(_address(work.ctypes.data + 8 * offset), shape,  # type: ignore[call-arg]
                   np.float64)
+
+
+# NUMBA_DISABLE_JIT=1 (CI's coverage run of the kernels' lines): no intrinsic runs in
+# pure Python, so ordinary views of the same memory instead
+if getattr(numba_config, "DISABLE_JIT", False):
+
+    def borrowed(a: Any) -> Any:  # noqa: F811
+        """a itself (pure Python: the view's owner costs nothing here)."""
+        return a
+
+    def slab(work: Any, offset: int, shape: Any) -> Any:  # noqa: F811
+        """The (shape) view of work from element offset (pure Python)."""
+        return work[offset:offset + int(np.prod(shape))].reshape(shape)

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...constants import G0, PAPER_SEARCH_STEP_S
-from ...errors import InputError, NoFillError, SolverError
+from ...errors import InputError, NoFillError, SolverError, check_type
 from ...inputs import Case
 from ...models import geometry
 from ...models.added_mass import ADDED_MASS
@@ -343,7 +343,9 @@ def solve_mass_balance(
 
     ``search`` overrides the case's ``model.fill_time_search`` ('root' or 'paper-steps').
     """
-    st = settings or MassBalanceSettings()
+    check_type(case, (Case, MassBalanceProblem), "case", "a parafill.Case or a MassBalanceProblem")
+    st = check_type(settings or MassBalanceSettings(), MassBalanceSettings, "settings",
+                    "a MassBalanceSettings or None")
     warnings: tuple[str, ...] = ()
     if isinstance(case, Case):
         problem = MassBalanceProblem.from_case(case)
@@ -505,8 +507,10 @@ def trial_history(
     end, which equals V_max only at the fill time) and force_N [N], on the grid of
     :func:`history_grid` (``points`` uniform samples plus 40 early ones).
     """
-    from ...errors import InputError
-
+    check_type(case_or_problem, (Case, MassBalanceProblem), "case_or_problem",
+               "a parafill.Case or a MassBalanceProblem")
+    if isinstance(fill_time_s, bool) or not isinstance(fill_time_s, int | float):
+        raise InputError("fill_time_s", fill_time_s, "must be a number [s]")
     if not (math.isfinite(fill_time_s) and fill_time_s > 0.0):
         raise InputError("fill_time_s", fill_time_s, "a trial fill time must be finite and > 0 s")
     if points < 2:

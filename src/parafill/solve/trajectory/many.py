@@ -207,6 +207,8 @@ def drag_area_growth_many(
     beyond a row's stages) and ``status`` (int8, :func:`status_message`).
     backend: "auto" (the kernel when :func:`numba_enabled`), "numba" or "per-case".
     """
+    if not isinstance(arrays, Mapping):
+        raise InputError("arrays", arrays, "must be a mapping of input names to arrays")
     st = settings or TrajectorySettings()
     if backend not in ("auto", "numba", "per-case"):
         raise ValueError(f"backend must be 'auto', 'numba' or 'per-case', got {backend!r}")

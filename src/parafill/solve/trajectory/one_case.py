@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, LAYER_BASES_M, log_density_spline
-from ...errors import InputError, SolverError
+from ...errors import InputError, SolverError, check_type
 from ...inputs import Case
 from ...models import drag_area_growth as dag
 from ...models.added_mass import ADDED_MASS
@@ -473,7 +473,10 @@ def solve_trajectory(
 
     Raises InputError when a case lacks the drag area or the fill constant.
     """
-    st = settings or TrajectorySettings()
+    check_type(problem, (Case, TrajectoryProblem), "problem",
+               "a parafill.Case or a TrajectoryProblem")
+    st = check_type(settings or TrajectorySettings(), TrajectorySettings, "settings",
+                    "a TrajectorySettings or None")
     if isinstance(problem, Case):
         built = TrajectoryProblem.from_case(problem, st)
         if built is None:
@@ -487,5 +490,6 @@ def solve_trajectory(
 def run_drag_area_growth(case: Case) -> DragAreaGrowthResult | None:
     """The drag-area growth model (CPAS form) on a 2-D trajectory; None when the case
     has no drag area or no fill constant from any source."""
+    check_type(case, Case, "case", "a parafill.Case")
     problem = TrajectoryProblem.from_case(case)
     return None if problem is None else solve_trajectory(problem)

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ...errors import InputError, SolverError
+from ...errors import InputError, SolverError, check_type
 from ...inputs import Case
 from ...models import drag_area_growth as dag
 from ...models import two_body as tb
@@ -387,7 +387,9 @@ def solve_two_body(problem: TwoBodyProblem | Case,
                    settings: TwoBodySettings | None = None) -> TwoBodyResult:
     """The two-body method on one problem (or case); InputError when a case lacks the
     drag area or the fill constant, SolverError when the integration fails."""
-    st = settings or TwoBodySettings()
+    check_type(problem, (Case, TwoBodyProblem), "problem", "a parafill.Case or a TwoBodyProblem")
+    st = check_type(settings or TwoBodySettings(), TwoBodySettings, "settings",
+                    "a TwoBodySettings or None")
     if isinstance(problem, Case):
         built = TwoBodyProblem.from_case(problem, st)
         if built is None:
@@ -401,5 +403,6 @@ def solve_two_body(problem: TwoBodyProblem | Case,
 def run_two_body(case: Case) -> TwoBodyResult | None:
     """The registry's one-case runner: None when the case has no drag area or no fill
     constant from any source."""
+    check_type(case, Case, "case", "a parafill.Case")
     problem = TwoBodyProblem.from_case(case)
     return None if problem is None else solve_two_body(problem)
