@@ -20,7 +20,7 @@ PUBLIC_MODULES = (
     "parafill", "parafill.io", "parafill.records", "parafill.calibrate",
     "parafill.catalogue", "parafill.interop.openrocket", "parafill.interop.rocketpy",
     "parafill.report", "parafill.plotting", "parafill.solve.mass_balance",
-    "parafill.solve.trajectory", "parafill.solve.two_body",
+    "parafill.solve.trajectory", "parafill.solve.two_body", "parafill.records.formats",
 )
 
 

@@ -404,6 +404,7 @@ def as_array(values: Any) -> FloatArray:
 def read_text(path: Path) -> str:
     """The file's text: UTF-8 (a BOM dropped), or UTF-16 with a BOM or without one
     (told by the NUL bytes of ASCII text). InputError if it is neither."""
+    path = check_path(path, "record")
     if not path.is_file():
         raise InputError("record", str(path), "no such file")
     raw = path.read_bytes()

@@ -29,7 +29,7 @@ from ..case_arrays import (
     per_distinct_value,
 )
 from ..constants import G0
-from ..errors import InputError
+from ..errors import InputError, check_type
 from ..inputs import Case, ThreeStage
 from ..models import empirical as em
 from ..models import knacke as kn
@@ -148,6 +148,7 @@ class KnackeFillTime:
 def knacke_fill_time(case: Case) -> KnackeFillTime | None:
     """Knacke's t_f for one case (:func:`knacke_fill_times` on its one-row arrays), or
     None without a fill constant."""
+    check_type(case, Case, "case", "a parafill.Case")
     fill = knacke_fill_times(CaseArrays.from_case(case))
     if np.isnan(fill.fill_time_s[0]):
         return None
@@ -371,6 +372,7 @@ def _catalogue_sources(case: Case, keys: tuple[str, ...]) -> tuple[tuple[str, st
 
 def run_knacke(case: Case) -> KnackeResult | None:
     """Knacke's fill-constant method at infinite mass; None without a fill constant."""
+    check_type(case, Case, "case", "a parafill.Case")
     got = _one(knacke_arrays(CaseArrays.from_case(case)))
     if got is None:
         return None
@@ -385,6 +387,7 @@ def run_pflanz(case: Case) -> PflanzResult | None:
 
     None when the drag area, C_x, the growth exponent or the fill time is unavailable.
     """
+    check_type(case, Case, "case", "a parafill.Case")
     inputs = CaseArrays.from_case(case)
     fill_time = source = None
     if case.model.pflanz_fill_time == "mass_balance":
@@ -417,12 +420,14 @@ def run_pflanz(case: Case) -> PflanzResult | None:
 
 def run_empirical(case: Case) -> EmpiricalResult | None:
     """Paper Eq 22, when the geometric porosity is given."""
+    check_type(case, Case, "case", "a parafill.Case")
     got = _one(empirical_arrays(CaseArrays.from_case(case)))
     return None if got is None else EmpiricalResult(**got[0], warnings=got[1])
 
 
 def run_three_stage(case: Case) -> ThreeStageResult | None:
     """Paper Eqs 23-24, when the drag area is known."""
+    check_type(case, Case, "case", "a parafill.Case")
     got = _one(three_stage_arrays(CaseArrays.from_case(case)))
     if got is None:
         return None

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...errors import InputError
+from ...errors import InputError, check_path
 from ..read import FloatArray, Record, _clean, read_text
 
 #: A state or pyro event the flight computer logged: (time [s], kind), kind one of
@@ -121,6 +121,7 @@ def format_names() -> list[str]:
 def sniff(path: Path, text: str | None = None) -> Reader | None:
     """The reader whose header matches ``path``; None: no named format (the
     column-name reader then)."""
+    path = check_path(path, "record")
     first = (read_text(path) if text is None else text).splitlines()[:40]
     return next((r for r in readers().values() if r.sniff(first, path)), None)
 
@@ -128,7 +129,7 @@ def sniff(path: Path, text: str | None = None) -> Reader | None:
 def read_log(path: str | Path, fmt: str | None = None) -> FlightLog | None:
     """Read a flight log with the reader ``fmt`` names, or the one its header
     matches; None when it is no named format (or ``fmt`` is "generic")."""
-    p = Path(path)
+    p = check_path(path, "record")
     if fmt == GENERIC:
         return None
     found = readers()
