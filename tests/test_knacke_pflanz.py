@@ -20,6 +20,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
 import parafill
+import parafill.examples  # parafill.examples.example_text below: loaded here, not by chance
 from parafill.io.case_file import case_from_dict
 from parafill.models import knacke as kn
 from parafill.models import pflanz as pf
