@@ -15,6 +15,7 @@ area or no fill constant (from the case, its reefing stages or the catalogue).
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -24,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, LAYER_BASES_M, log_density_spline
-from ...errors import InputError, SolverError
+from ...errors import InputError, SolverError, check_type
 from ...inputs import Case
 from ...models import drag_area_growth as dag
 from ...models.added_mass import ADDED_MASS
@@ -89,6 +90,10 @@ class _Density:
             # the table's range: a trial stage of a step may overshoot it, where the
             # cubic's extrapolation would overflow
             self.lo, self.hi = float(self.spline.x[0]), float(self.spline.x[-1])
+            # the spline's pieces as floats: rho(h) of one state without scipy's call
+            # overhead (about 60 us a call, most of a two-body step at altitude)
+            self._x = self.spline.x.tolist()
+            self._c = self.spline.c.T.tolist()
         _check_ground(problem.altitude, problem.ground_altitude)
         #: The run stops here [m]: the ground, else the bottom of the atmosphere model.
         self.ground = problem.ground_altitude
@@ -98,7 +103,13 @@ class _Density:
     def rho(self, h: float) -> float:
         if self.constant:
             return self.rho0
-        return math.exp(float(self.spline(min(max(h, self.lo), self.hi))))
+        # the spline's value as scipy's PPoly computes it (same piece, same sums)
+        h = min(max(h, self.lo), self.hi)
+        i = min(max(bisect.bisect_right(self._x, h) - 1, 0), len(self._c) - 1)
+        c0, c1, c2, c3 = self._c[i]
+        d = h - self._x[i]
+        z = d * d
+        return math.exp(c3 + c2 * d + c1 * z + c0 * (z * d))
 
     def rho_array(self, h: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.constant:
@@ -462,7 +473,10 @@ def solve_trajectory(
 
     Raises InputError when a case lacks the drag area or the fill constant.
     """
-    st = settings or TrajectorySettings()
+    check_type(problem, (Case, TrajectoryProblem), "problem",
+               "a parafill.Case or a TrajectoryProblem")
+    st = check_type(settings or TrajectorySettings(), TrajectorySettings, "settings",
+                    "a TrajectorySettings or None")
     if isinstance(problem, Case):
         built = TrajectoryProblem.from_case(problem, st)
         if built is None:
@@ -476,5 +490,6 @@ def solve_trajectory(
 def run_drag_area_growth(case: Case) -> DragAreaGrowthResult | None:
     """The drag-area growth model (CPAS form) on a 2-D trajectory; None when the case
     has no drag area or no fill constant from any source."""
+    check_type(case, Case, "case", "a parafill.Case")
     problem = TrajectoryProblem.from_case(case)
     return None if problem is None else solve_trajectory(problem)
