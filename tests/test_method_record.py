@@ -26,8 +26,16 @@ from cli_run import run_cli  # tests/ is on sys.path under pytest
 import parafill
 from parafill import labels
 from parafill import methods as registry
-from parafill.quantities import FILL_TIME, PEAK_FORCE, PEAK_FORCE_TIME, QUANTITY, Quantity, of
-from parafill.results import MethodResult
+from parafill.quantities import (
+    FILL_TIME,
+    PEAK_FORCE,
+    PEAK_FORCE_TIME,
+    QUANTITY,
+    Quantity,
+    history,
+    of,
+)
+from parafill.results import MethodResult, ReefStageResult
 
 RAMP = 1.0
 NAME = "ramp_fill"
@@ -36,6 +44,7 @@ SHORT = "Ramp fill (stand-in)"
 LEGEND = "ramp fill (stand-in)"
 REFERENCE = "Stand-in reference: Knacke, NWC TP 6575 (1991), printed p. 5-43, t_f = n D0/v_L."
 EXPONENT = Quantity("stand-in ramp exponent p", "-", "Stand-in ramp exponent p [-]")
+OPEN_FRACTION = Quantity("stand-in open fraction", "-")
 TRUE_N = 7.0
 
 
@@ -48,6 +57,10 @@ class RampFillResult(MethodResult):
     time_s: np.ndarray = field(repr=False)
     velocity_m_s: np.ndarray = field(repr=False)
     force_N: np.ndarray = field(repr=False)
+    # (t/t_f)^p clipped to 1: a history only this method has, named by its metadata
+    open_fraction: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0),
+                                      metadata=history(OPEN_FRACTION))
+    stages: tuple[ReefStageResult, ...] = ()
 
 
 def _fill_time(case: parafill.Case, n: float) -> float:
@@ -70,7 +83,7 @@ def run(case: parafill.Case) -> RampFillResult:
     t = np.linspace(0.0, 2.0 * t_f, 201)
     full = _full_force(case)
     return RampFillResult(t_f, full, t_f, RAMP, t, np.full_like(t, case.deployment.velocity),
-                          ramp_force(full, t_f, t))
+                          ramp_force(full, t_f, t), ramp_force(1.0, t_f, t))
 
 
 def missing(case: parafill.Case) -> list[str]:
@@ -158,6 +171,12 @@ def test_histories_and_plots_use_its_record_and_fields(stand_in) -> None:
     pred = parafill.predict(_case(), [NAME, "knacke"])
     table = histories_table(pred)
     assert f"{NAME}.force [N]" in table.columns
+    # its own history, named by its field's metadata, in both layouts
+    fraction = table[f"{NAME}.{OPEN_FRACTION.label} [-]"].dropna().to_numpy()
+    assert fraction[0] == 0.0 and fraction[-1] == 1.0
+    assert f"knacke.{OPEN_FRACTION.label} [-]" not in table.columns
+    long = histories_table(pred, "long")
+    assert long.loc[long["method"] == NAME, f"{OPEN_FRACTION.label} [-]"].iloc[-1] == 1.0
     force = table[f"{NAME}.force [N]"].dropna().to_numpy()
     assert force[-1] == pytest.approx(_full_force(_case()), rel=1e-12)
     assert method_label(NAME) == LEGEND
@@ -168,6 +187,72 @@ def test_histories_and_plots_use_its_record_and_fields(stand_in) -> None:
     legend = [t.get_text() for t in
               overlay_figure(pred, "force_N").axes[0].get_legend().get_texts()]
     assert SHORT in legend
+
+
+def test_compare_headings_are_the_result_fields_labels(stand_in, capsys,
+                                                        monkeypatch) -> None:
+    """compare's columns are headed by the compared fields' labels and units (from the
+    metadata, here a relabelled fill time) and the stand-in has its row."""
+    from parafill.cli import compare
+
+    relabelled = Quantity("stand-in fill time", "s")
+    monkeypatch.setattr(labels, "quantities", lambda: {**labels._gather(
+        labels.result_types()), "fill_time_s": relabelled})
+    assert compare.headings()[0] == ("fill_time_s", "stand-in fill time", "s")
+    table, _ = compare.compare_table(parafill.predict(_case(), [NAME, "knacke"]))
+    heads = [str(c.header).replace("\\[", "[") for c in table.columns]  # rich-escaped
+    assert heads[1] == "stand-in fill time\n[s]"
+    assert heads[3] == f"{PEAK_FORCE.label}\n[N]"
+    assert table.columns[0]._cells[0] == NAME
+
+
+def test_reconstruct_help_lists_it_from_the_registry(stand_in) -> None:
+    """``reconstruct --help`` names the methods with a fit from the registry as it is
+    when the command is registered: the stand-in among them, not among the defaults
+    (its fit is by default, rank 9: listed last)."""
+    import typer
+    from typer.testing import CliRunner
+
+    from parafill.cli import reconstruct
+
+    app = typer.Typer(rich_markup_mode=None)
+    reconstruct.register(app)
+    out = CliRunner().invoke(app, ["reconstruct", "--help"], terminal_width=200).output
+    line = " ".join(out.split())
+    assert f"mass_balance, pflanz, two_body or {NAME} (repeat; default drag_area_growth, " \
+           f"mass_balance, pflanz, {NAME})" in line, out
+    assert reconstruct.method_help().count(NAME) == 2
+
+
+def test_report_stage_table_is_headed_by_its_record_and_stage_fields(stand_in) -> None:
+    from parafill.report.tables import stage_columns, stages_table
+
+    stages = tuple(ReefStageResult(drag_area_m2=a, fill_constant=TRUE_N, diameter_m=3.0,
+                                   start_time_s=t0, start_velocity_m_s=80.0,
+                                   fill_time_s=0.3, peak_force_N=1e4, peak_force_time_s=t0,
+                                   disreef_time_s=d)
+                   for a, t0, d in ((5.0, 0.0, 2.0), (54.0, 2.0, None)))
+    res = dataclasses.replace(run(_case()), stages=stages)
+    html = stages_table(res)
+    assert f"<caption>Stages ({SHORT})</caption>" in html
+    cols = stage_columns(stages[0])
+    assert [k for k, _ in cols] == ["drag_area_m2", "fill_constant", "start_time_s",
+                                    "start_velocity_m_s", "fill_time_s", "peak_force_N",
+                                    "peak_force_time_s", "disreef_time_s"]
+    for key, heading in cols:
+        assert f'<th scope="col">{heading}<br>' in html, key
+    assert dict(cols)["peak_force_N"] == PEAK_FORCE.short
+
+
+def test_the_validation_legend_is_its_record_label(stand_in) -> None:
+    from parafill.catalogue import openings as op
+    from parafill.plotting.validation import plot_validation
+
+    fig = plot_validation(op.validate(methods=[NAME, "knacke"]))
+    # the peak-force panel (both fill times come from n: no fill-time marker)
+    legend = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    assert LEGEND in legend and "Knacke" in legend and NAME not in legend
+    assert fig.axes[0].get_xlabel() == f"measured {FILL_TIME.label} [s]"
 
 
 # ---------------------------------------------------------------- batch and validate

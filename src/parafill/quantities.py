@@ -17,6 +17,10 @@ QUANTITY = "quantity"
 #: Field metadata key: False keeps a field out of ``to_dict()`` (how it was solved, not
 #: a result).
 IN_JSON = "json"
+#: Field metadata key of an array field: the :class:`Quantity` it is written under as a
+#: time history (``--histories``, :mod:`parafill.report.histories`), beside the
+#: histories every result class shares there (time, velocity, force, ...).
+HISTORY = "history"
 
 
 @dataclass(frozen=True)
@@ -50,6 +54,12 @@ def of(quantity: Quantity) -> dict[str, Any]:
     """The field metadata carrying ``quantity``:
     ``fill_time_s: float = field(metadata=of(FILL_TIME))``."""
     return {QUANTITY: quantity}
+
+
+def history(quantity: Quantity) -> dict[str, Any]:
+    """The field metadata of an array written as a time history under ``quantity``:
+    ``open_fraction_t: np.ndarray = field(metadata=history(OPEN_FRACTION))``."""
+    return {HISTORY: quantity}
 
 
 def setting(default: Any, quantity: Quantity | None = None) -> Any:

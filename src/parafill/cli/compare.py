@@ -19,19 +19,26 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from ..labels import label_and_unit
 from .output import convert, fmt, print_json
 
 if TYPE_CHECKING:
     from ..pipeline import Prediction
 
-#: The compared quantities: JSON key, column heading, SI unit.
-COLUMNS: tuple[tuple[str, str, str], ...] = (
-    ("fill_time_s", "fill time", "s"),
-    ("fill_distance_m", "fill distance", "m"),
-    ("peak_force_N", "peak force", "N"),
-    ("opening_shock_factor", "shock factor", "-"),
-)
+#: The compared result keys; each column's heading and SI unit are its result field's
+#: (:func:`headings`, :mod:`parafill.labels`).
+COMPARED: tuple[str, ...] = ("fill_time_s", "fill_distance_m", "peak_force_N",
+                             "opening_shock_factor")
 
+
+def headings() -> tuple[tuple[str, str, str], ...]:
+    """(JSON key, column heading, SI unit) of each compared key, the heading and unit
+    read from the result fields' metadata (:class:`~parafill.quantities.Quantity`)."""
+    out = []
+    for key in COMPARED:
+        heading, unit = label_and_unit(key)
+        out.append((key, heading, unit))
+    return tuple(out)
 
 
 # ------------------------------------------------------------------ compare
@@ -58,15 +65,16 @@ def compare_table(pred: Prediction, system: str = "si") -> tuple[Table, list[str
     """One row per method run; flagged rows point to notes (their warnings and flags)."""
     table = Table(title=escape(f"{pred.case.name}: methods compared"), title_justify="left")
     table.add_column("method", no_wrap=True)
-    units = [convert(1.0, unit, system)[1] for _, _, unit in COLUMNS]
-    for (_, heading, _), unit in zip(COLUMNS, units, strict=True):
+    columns = headings()
+    units = [convert(1.0, unit, system)[1] for _, _, unit in columns]
+    for (_, heading, _), unit in zip(columns, units, strict=True):
         table.add_column(escape(f"{heading}\n[{unit}]"), justify="right")
     table.add_column("flag")
     notes: list[str] = []
     for key, result in pred.results.items():
         values = result.to_dict()
         cells = []
-        for field, _, unit in COLUMNS:
+        for field, _, unit in columns:
             value = values.get(field, getattr(result, field, None))
             cells.append("-" if value is None else fmt(convert(float(value), unit, system)[0]))
         marks = []
@@ -87,9 +95,9 @@ def _design_row(table: Table, pred: Prediction, system: str) -> None:
     if not gives_a_load(pred):
         return
     load = design_load(pred, uncertainty=False)
-    cells = ["-"] * len(COLUMNS)
+    cells = ["-"] * len(COMPARED)
     if load.design_load_N is not None:
-        cells[2] = fmt(convert(load.design_load_N, "N", system)[0])
+        cells[COMPARED.index("peak_force_N")] = fmt(convert(load.design_load_N, "N", system)[0])
     why = f"{load.safety_factor:g} x {load.method}" if load.method else "none"
     table.add_row("design load", *cells, escape(why), style="bold")
 

@@ -20,6 +20,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..constants import G0
+from ..methods import fits
 from .output import fmt, print_json
 
 if TYPE_CHECKING:
@@ -27,6 +28,19 @@ if TYPE_CHECKING:
     from ..records.events import TraceEvents
 
 _Opt = typer.Option
+
+
+def method_help() -> str:
+    """The ``--method`` help: the registered methods with a fit (their records'
+    :attr:`~parafill.methods.Method.fit`), those fitted by default named."""
+    every, default = fits(), fits(by_default=True)
+    listed = ", ".join(every[:-1]) + f" or {every[-1]}" if len(every) > 1 else "".join(every)
+    return f"{listed} (repeat; default {', '.join(default)})."
+
+
+#: The ``--method`` option; its help is written from the registry each time the
+#: command is registered (:func:`register`), so a method added by its record is listed.
+_METHOD_OPTION = _Opt("--method", help=method_help())
 
 
 def _window(text: str | None) -> tuple[float, float] | None:
@@ -170,10 +184,7 @@ def reconstruct_cmd(
     plot_dir: Annotated[Path | None, _Opt("--plot", help="Directory for the figure.")] = None,
     output: Annotated[Path | None, _Opt("-o", "--output",
                                         help="Write the fitted case file (TOML).")] = None,
-    method: Annotated[list[str] | None, _Opt(
-        "--method", help="drag_area_growth, mass_balance, pflanz or two_body (repeat; "
-        "default the first three).")
-    ] = None,
+    method: Annotated[list[str] | None, _METHOD_OPTION] = None,
     time_col: Annotated[str | None, _Opt("--time", help="Time column.")] = None,
     force_col: Annotated[str | None, _Opt("--force", help="Riser-force column.")] = None,
     accel_col: Annotated[str | None, _Opt("--acceleration",
@@ -421,7 +432,9 @@ def group_file_names(groups: list[str]) -> dict[str, str]:
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to ``app``."""
+    """Add this module's commands to ``app`` (the ``--method`` help from the registry
+    as it is now)."""
+    _METHOD_OPTION.help = method_help()
     app.command("reconstruct")(reconstruct_cmd)
     app.command("calibrate")(calibrate_cmd)
 

@@ -2,7 +2,8 @@
 
 :func:`plot_validation` takes the table of
 :func:`parafill.catalogue.openings.validate` and draws, for fill time and peak force,
-one marker per method, the 1:1 line and the bands within a factor 1.25 and 2 of it.
+one marker per method (its record's legend label), the 1:1 line and the bands within
+a factor 1.25 and 2 of it; the axes labelled by the result fields' labels and units.
 matplotlib is imported inside the function and drawn by the Agg canvas.
 """
 
@@ -11,6 +12,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..catalogue.openings import present
+from ..labels import label_and_unit
+from ..methods import label_of
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -34,10 +37,12 @@ def plot_validation(table: pd.DataFrame) -> Figure:
     FigureCanvasAgg(fig)
     markers = "osD^vP*X"
     methods = list(dict.fromkeys(table["method"]))
-    panels = (("fill_time", "fill time t_f [s]", "predicted_fill_time_s", "measured_fill_time_s"),
-              ("peak_force", "peak opening force [N]", "predicted_peak_force_N",
+    panels = (("fill_time", "fill_time_s", "predicted_fill_time_s", "measured_fill_time_s"),
+              ("peak_force", "peak_force_N", "predicted_peak_force_N",
                "measured_peak_force_N"))
-    for i, (quantity, label, pred_col, meas_col) in enumerate(panels):
+    for i, (quantity, key, pred_col, meas_col) in enumerate(panels):
+        name, unit = label_and_unit(key)  # the result field's label and unit
+        label = f"{name} [{unit}]"
         ax = fig.add_subplot(1, 2, i + 1)
         values: list[float] = []
         named: set[str] = set()  # each opening labelled once per panel
@@ -48,7 +53,8 @@ def plot_validation(table: pd.DataFrame) -> Figure:
             x = [float(v) for v in sub[meas_col]]
             y = [float(v) for v in sub[pred_col]]
             values += x + y
-            ax.plot(x, y, linestyle="none", marker=markers[k % len(markers)], label=method)
+            ax.plot(x, y, linestyle="none", marker=markers[k % len(markers)],
+                    label=label_of(method))  # the method record's legend label
             for xi, yi, name in zip(x, y, sub["opening"], strict=True):
                 if name not in named:
                     named.add(name)

@@ -30,6 +30,7 @@ where a method lacks a quantity; it suits grouping and plotting libraries.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -39,13 +40,16 @@ from numpy.typing import NDArray
 
 from ..errors import InputError
 from ..io.atomic import atomic_path, check_output
+from ..quantities import HISTORY, Quantity
 
 if TYPE_CHECKING:
     import pandas as pd
 
     from ..pipeline import Prediction
 
-#: The quantities written: (column name, result attribute, SI unit).
+#: The quantities written for every result class that has them: (column name, result
+#: attribute, SI unit). A result class writes further arrays, or these under other
+#: names, by its fields' metadata (:func:`history_columns`).
 QUANTITIES: tuple[tuple[str, str, str], ...] = (
     ("time", "time_s", "s"),
     ("velocity", "velocity_m_s", "m/s"),
@@ -71,11 +75,29 @@ def _derived_drag_area(key: str, result: Any, pred: Prediction) -> FloatArray | 
     return None if law is None else law(result, pred.case)
 
 
+def history_columns(result_type: type) -> tuple[tuple[str, str, str], ...]:
+    """(column name, attribute, SI unit) of the histories a result class may write:
+    :data:`QUANTITIES`, each renamed where the class's field carries a
+    :data:`~parafill.quantities.HISTORY` quantity, then the class's other fields that
+    carry one, in field order."""
+    named: dict[str, Quantity] = {}
+    if dataclasses.is_dataclass(result_type):
+        for f in dataclasses.fields(result_type):
+            q = f.metadata.get(HISTORY)
+            if q is not None:
+                named[f.name] = q
+    out = [(named[attr].label, attr, named[attr].unit) if attr in named else (name, attr, unit)
+           for name, attr, unit in QUANTITIES]
+    shared = {attr for _, attr, _ in QUANTITIES}
+    out += [(q.label, attr, q.unit) for attr, q in named.items() if attr not in shared]
+    return tuple(out)
+
+
 def method_histories(pred: Prediction) -> dict[str, dict[str, FloatArray]]:
     """Method -> attribute (``time_s``, ``velocity_m_s`` ...) -> array, SI.
 
-    Only methods whose result has a ``time_s`` array; only the quantities of
-    :data:`QUANTITIES` the method has, in that order.
+    Only methods whose result has a ``time_s`` array; only the quantities of its
+    :func:`history_columns` the method has, in that order.
     """
     out: dict[str, dict[str, FloatArray]] = {}
     for key, result in pred.results.items():
@@ -83,7 +105,7 @@ def method_histories(pred: Prediction) -> dict[str, dict[str, FloatArray]]:
         if not isinstance(time, np.ndarray) or time.ndim != 1 or time.size == 0:
             continue
         arrays: dict[str, FloatArray] = {}
-        for _, attr, _ in QUANTITIES:
+        for _, attr, _ in history_columns(type(result)):
             value = getattr(result, attr, None)
             if value is None and attr == "drag_area_m2":
                 value = _derived_drag_area(key, result, pred)
@@ -95,8 +117,6 @@ def method_histories(pred: Prediction) -> dict[str, dict[str, FloatArray]]:
 
 def _with_histories() -> str:
     """The registered methods whose result type has a ``time_s`` history, in words."""
-    import dataclasses
-
     from ..methods import REGISTRY
 
     have = [m.name for m in REGISTRY.values()
@@ -122,21 +142,26 @@ def histories_table(pred: Prediction, layout: str = "wide") -> pd.DataFrame:
         ran = ", ".join(pred.results) or "none"
         raise InputError("histories", None, "no method with histories ran on this case "
                          f"(ran: {ran}; {_with_histories()} have them)")
-    units = {attr: (name, unit) for name, attr, unit in QUANTITIES}
+    named = {key: {attr: _label(name, unit)
+                   for name, attr, unit in history_columns(type(pred.results[key]))}
+             for key in hist}
     if layout == "long":
+        every = list(dict.fromkeys(_label(name, unit) for name, _, unit in QUANTITIES))
+        for key in hist:
+            every += [c for c in named[key].values() if c not in every]
         parts = []
         for key, arrays in hist.items():
-            cols: dict[str, Any] = {"method": [key] * arrays["time_s"].size}
-            for name, attr, unit in QUANTITIES:
-                cols[_label(name, unit)] = arrays.get(attr, np.full(arrays["time_s"].size,
-                                                                    np.nan))
+            size = arrays["time_s"].size
+            cols: dict[str, Any] = {"method": [key] * size}
+            have = {named[key][attr]: values for attr, values in arrays.items()}
+            for column in every:
+                cols[column] = have.get(column, np.full(size, np.nan))
             parts.append(pd.DataFrame(cols))
         return pd.concat(parts, ignore_index=True)
     columns: dict[str, pd.Series] = {}
     for key, arrays in hist.items():
         for attr, values in arrays.items():
-            name, unit = units[attr]
-            columns[f"{key}.{_label(name, unit)}"] = pd.Series(values, dtype=float)
+            columns[f"{key}.{named[key][attr]}"] = pd.Series(values, dtype=float)
     return pd.DataFrame(columns)  # shorter series are padded with NaN
 
 

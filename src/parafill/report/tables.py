@@ -6,12 +6,15 @@ through :func:`html.escape`; numbers are printed with 5 significant digits.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from html import escape
 from typing import TYPE_CHECKING, Any
 
 from ..io.units import display
 from ..labels import label_and_unit
+from ..methods import REGISTRY
+from ..quantities import QUANTITY
 from .labels import COMPARED, method_title, pretty_unit, result_label, result_unit
 
 if TYPE_CHECKING:
@@ -136,15 +139,32 @@ def details_table(key: str, result: Any, units: str = "si") -> str:
             + "".join(rows) + "</table>")
 
 
+def stage_columns(stage: Any) -> tuple[tuple[str, str], ...]:
+    """(key, heading) of each labelled field of a stage result, in field order: the
+    heading is the field's :attr:`~parafill.quantities.Quantity.heading`."""
+    out = []
+    for f in dataclasses.fields(stage):
+        q = f.metadata.get(QUANTITY)
+        if q is not None:
+            out.append((f.name, q.heading))
+    return tuple(out)
+
+
+def method_of(result: Any) -> str | None:
+    """The registered method whose result type ``result`` is, or None."""
+    for m in REGISTRY.values():
+        if type(result) is m.result_type:
+            return m.name
+    return None
+
+
 def stages_table(result: Any, units: str = "si") -> str:
-    """The stages of a reefed drag-area-growth run, one row each (the last: full canopy)."""
-    stages = getattr(result, "stages", ())
+    """The stages of a reefed run, one row each (the last: full canopy); the columns are
+    the stage result's labelled fields, the caption its method's title."""
+    stages: tuple[Any, ...] = tuple(getattr(result, "stages", ()))
     if len(stages) < 2:
         return ""
-    cols = (("drag_area_m2", "C_D S"), ("fill_constant", "n"), ("start_time_s", "start"),
-            ("start_velocity_m_s", "v at start"), ("fill_time_s", "t_f"),
-            ("peak_force_N", "peak force"), ("peak_force_time_s", "at"),
-            ("disreef_time_s", "disreef"))
+    cols = stage_columns(stages[0])
     head = "".join(f'<th scope="col">{escape(h)}<br>'
                    f"[{escape(pretty_unit(shown(None, result_unit(k), units)[1]) or '-')}]</th>"
                    for k, h in cols)
@@ -155,7 +175,9 @@ def stages_table(result: Any, units: str = "si") -> str:
         cells = "".join(f'<td class="num">{number(shown(data.get(k), result_unit(k), units)[0])}'
                         "</td>" for k, _ in cols)
         rows.append(f'<tr><th scope="row">{name}</th>{cells}</tr>')
-    return ('<table class="stages"><caption>Stages (drag-area growth)</caption>'
+    key = method_of(result)
+    caption = "Stages" if key is None else f"Stages ({method_title(key)})"
+    return (f'<table class="stages"><caption>{escape(caption)}</caption>'
             + "".join(rows) + "</table>")
 
 
