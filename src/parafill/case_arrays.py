@@ -25,8 +25,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .fields import FIELDS
 from .inputs import Case
-from .io.fields import FIELDS
 from .warning_codes import OTHER, code_of
 
 FloatArray = NDArray[np.float64]

@@ -672,7 +672,7 @@ class Case(_Frozen):
     def _uncertainty_table(cls, value: Any) -> Any:
         if not isinstance(value, dict):
             raise InputError("uncertainty", value, "must be a table of distributions")
-        from .io.fields import FIELDS, LANDING_UNCERTAIN
+        from .fields import FIELDS, LANDING_UNCERTAIN
 
         numeric = [p for p in FIELDS if not p.startswith("reefing.")]
         for key, entry in value.items():
