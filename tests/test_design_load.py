@@ -17,9 +17,8 @@ import pytest
 from cli_run import run_cli  # tests/ is on sys.path under pytest
 
 import parafill
-from parafill import design
+from parafill import design, openings
 from parafill import methods as registry
-from parafill.catalogue import openings
 from parafill.io.case_file import case_from_dict
 from parafill.many.batch import run_batch
 from parafill.pipeline import predict

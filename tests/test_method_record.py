@@ -245,7 +245,7 @@ def test_report_stage_table_is_headed_by_its_record_and_stage_fields(stand_in) -
 
 
 def test_the_validation_legend_is_its_record_label(stand_in) -> None:
-    from parafill.catalogue import openings as op
+    from parafill import openings as op
     from parafill.plotting.validation import plot_validation
 
     fig = plot_validation(op.validate(methods=[NAME, "knacke"]))
@@ -273,7 +273,7 @@ def test_the_batch_runs_it_row_by_row(stand_in) -> None:
 def test_validate_does_not_credit_a_fill_time_from_n(stand_in) -> None:
     """On an opening whose n was derived from its measured fill time, the stand-in's
     fill time (from n, its record says) is 'given', not a prediction."""
-    from parafill.catalogue import openings as op
+    from parafill import openings as op
 
     table = op.validate(methods=[NAME])
     ran = table[table["status"] == "run"]

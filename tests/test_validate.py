@@ -18,9 +18,9 @@ import pytest
 from cli_run import run_cli as run  # tests/ is on sys.path under pytest
 from scipy.optimize import brentq
 
+from parafill import openings as op
 from parafill.atmosphere import density_ratio
 from parafill.catalogue import lookup as canopy_lookup
-from parafill.catalogue import openings as op
 from parafill.constants import RHO0
 from parafill.inputs import Case
 
@@ -292,7 +292,7 @@ def test_docs_tables_are_the_current_output(table) -> None:
         shown = doc.split(begin, 1)[1].split(end, 1)[0]
         assert shown == expected, (
             f"docs/validation.md ({marker}) is out of date: regenerate it from "
-            "parafill.catalogue.openings.markdown(validate()) and review the prose")
+            "parafill.openings.markdown(validate()) and review the prose")
 
 
 # ------------------------------------------------------------------ Prometheus 2022 (subsonic)

@@ -20,7 +20,7 @@ The rule (:data:`RULE`, stated in docs/design-load.md):
    ``[design] safety_factor`` or :data:`DEFAULT_SAFETY_FACTOR`.
 
 Beside it stands the spread of the picked method against the published openings
-(:func:`parafill.catalogue.openings.peak_force_spread`, the ratios of ``parafill
+(:func:`parafill.openings.peak_force_spread`, the ratios of ``parafill
 validate``), the load's stated uncertainty, and a note when that spread shows the
 method under-predicting. Every candidate's warnings stay on its result; the rule does
 not drop a flagged method (docs/design-load.md says why).
@@ -186,7 +186,7 @@ def under_prediction_note(method: str, spread: Mapping[str, Any],
 
 
 def _spread(method: str) -> dict[str, Any]:
-    from .catalogue.openings import peak_force_spread
+    from .openings import peak_force_spread
 
     return peak_force_spread(method)
 

@@ -1,6 +1,6 @@
 """``parafill validate [--json] [--plot DIR]``: every method against published openings.
 
-Presentation only: :func:`parafill.catalogue.openings.validate` does the work. The
+Presentation only: :func:`parafill.openings.validate` does the work. The
 table gives predicted over measured fill time and peak force for every opening and
 method; a second table the median and worst ratio per method.
 """
@@ -32,10 +32,10 @@ def _num(value: Any) -> float | None:
 
 def validate_dict(table: pd.DataFrame) -> dict[str, Any]:
     """The JSON object: "rows" (one per opening and method, the columns of
-    :data:`parafill.catalogue.openings.COLUMNS`), "summary" (per method and quantity:
+    :data:`parafill.openings.COLUMNS`), "summary" (per method and quantity:
     n, median_ratio, worst_ratio, worst_opening), "openings" (every entry with each
     value's citation, status and note, and its assumed_inputs) and "sources"."""
-    from ..catalogue import openings as op
+    from .. import openings as op
 
     rows = []
     for rec in table.to_dict(orient="records"):
@@ -92,7 +92,7 @@ def summary_table(summary: dict[str, dict[str, dict[str, Any]]]) -> Table:
 
 def print_validation(table: pd.DataFrame, console: Console, system: str = "si") -> None:
     """Both tables, the methods that did not run, the assumed inputs, the sources."""
-    from ..catalogue import openings as op
+    from .. import openings as op
 
     console.print(results_table(table, system))
     console.print(summary_table(op.summary(table)))
@@ -153,7 +153,7 @@ def validate_cmd(
     units: UnitsOption = "si",
 ) -> None:
     """Every applicable method against published measured openings: predicted/measured."""
-    from ..catalogue.openings import validate
+    from ..openings import validate
 
     check_units(units)
     table = validate()

@@ -1,7 +1,7 @@
 """The validation figure: predicted against measured, log-log (presentation only).
 
 :func:`plot_validation` takes the table of
-:func:`parafill.catalogue.openings.validate` and draws, for fill time and peak force,
+:func:`parafill.openings.validate` and draws, for fill time and peak force,
 one marker per method (its record's legend label), the 1:1 line and the bands within
 a factor 1.25 and 2 of it; the axes labelled by the result fields' labels and units.
 matplotlib is imported inside the function and drawn by the Agg canvas.
@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from ..catalogue.openings import present
 from ..labels import label_and_unit
 from ..methods import label_of
+from ..openings import present
 
 if TYPE_CHECKING:
     import pandas as pd

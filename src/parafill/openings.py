@@ -1,6 +1,6 @@
 """Measured openings from published tests, and parafill's error against them.
 
-The data live in ``openings.toml`` (a data file, like ``canopies.toml``): one entry
+The data live in ``catalogue/openings.toml`` (a data file, like ``canopies.toml``): one entry
 per published opening, every input and every measured output an inline table
 ``{value, source, status, note}`` with status "measured", "derived" or "assumed"
 (see the file's header and ``docs/validation.md``).
@@ -25,12 +25,12 @@ from functools import cache
 from importlib import resources
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError
+from .errors import InputError
 
 if TYPE_CHECKING:
     import pandas as pd
 
-    from ..inputs import Case
+    from .inputs import Case
 
 __all__ = ["COLUMNS", "STATUSES", "Opening", "Value", "all_openings", "lookup", "markdown",
            "opening_keys", "peak_force_spread", "present", "problems", "sources", "summary",
@@ -89,7 +89,7 @@ class Opening:
 
     def case(self) -> Case:
         """The parafill Case these inputs describe (catalogue keys filled from the type)."""
-        from ..io import case_from_dict
+        from .io import case_from_dict
 
         data: dict[str, Any] = {"name": self.name}
         for path, val in self.inputs.items():
@@ -120,7 +120,8 @@ class Opening:
 
 @cache
 def _raw() -> dict[str, Any]:
-    text = resources.files(__package__).joinpath("openings.toml").read_text(encoding="utf-8")
+    data = resources.files("parafill.catalogue").joinpath("openings.toml")
+    text = data.read_text(encoding="utf-8")
     return tomllib.loads(text)
 
 
@@ -135,8 +136,8 @@ def _si(where: str, name: str, value: Any) -> float | None:
         raise InputError(where, value, "must be a number or a string with a unit")
     if isinstance(value, int | float):
         return float(value)
-    from ..io.fields import FIELDS
-    from ..io.units import registry, split_quantity, to_si
+    from .io.fields import FIELDS
+    from .io.units import registry, split_quantity, to_si
 
     if name in FIELDS:
         return to_si(FIELDS[name], value, where)
@@ -253,15 +254,15 @@ def _fill_time_is_prediction(opening: Opening, method: str, result: Any) -> bool
     """False when this method's fill time was derived from the measured fill time: the
     entry's fill constant was (``fill_time_given``) and the method's record says this
     result's fill time comes from n (:attr:`parafill.methods.Method.fill_time_from_n`)."""
-    from ..methods import get
+    from .methods import get
 
     return not (opening.fill_time_given and get(method).fill_time_from_n(result))
 
 
 def _rows(opening: Opening, methods: tuple[str, ...] | None = None
           ) -> list[dict[str, Any]]:
-    from ..methods import REGISTRY, check_names
-    from ..pipeline import predict
+    from .methods import REGISTRY, check_names
+    from .pipeline import predict
 
     names = check_names(methods)
     pred = predict(opening.case(), names, strict=False)
