@@ -30,6 +30,8 @@ from pydantic import (
 
 from .constants import RHO0
 from .errors import InputError
+from .fields import FIELDS, LANDING_UNCERTAIN
+from .release import line_stretch_deployment
 
 AddedMass = Literal["linear", "full", "none"]
 #: What drives the two-body method's canopy drag area: the drag-area-growth law, or the
@@ -655,9 +657,8 @@ class Case(_Frozen):
         dep = data.get("deployment") if isinstance(data, dict) else None
         if not isinstance(dep, dict) or dep.get("deployment_method") is None:
             return data
-        from .release import line_stretch_deployment
-
-        return {**data, "deployment": line_stretch_deployment(dep, data.get("payload"))}
+        return {**data, "deployment": line_stretch_deployment(dep, data.get("payload"),
+                                                              Deployment, Payload)}
 
     @field_validator("reefing", mode="before")
     @classmethod
@@ -672,8 +673,6 @@ class Case(_Frozen):
     def _uncertainty_table(cls, value: Any) -> Any:
         if not isinstance(value, dict):
             raise InputError("uncertainty", value, "must be a table of distributions")
-        from .fields import FIELDS, LANDING_UNCERTAIN
-
         numeric = [p for p in FIELDS if not p.startswith("reefing.")]
         for key, entry in value.items():
             if key in LANDING_UNCERTAIN:  # the wind: Monte Carlo's landing pass
