@@ -26,45 +26,44 @@ method under-predicting. Every candidate's warnings stay on its result; the rule
 not drop a flagged method (docs/design-load.md says why).
 
 :func:`design_load` works on one :class:`~parafill.pipeline.Prediction`;
-:func:`design_columns` on the batch's result columns (the same rule, row by row).
+:func:`design_columns` on the batch's result columns (the same rule, row by row). The
+rule's code (:func:`pick`, :func:`candidates`, :func:`design_columns` ...) is in
+:mod:`parafill.governing`, below the model chain, which picks a staged recovery's
+governing method by it; this module, above the validation against the published
+openings (it gives the load's spread), gives them under their names here too.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-from numpy.typing import NDArray
-
+from .governing import (
+    COLUMNS,
+    DEFAULT_SAFETY_FACTOR,
+    RULE,
+    candidates,
+    design_columns,
+    is_candidate,
+    passed_over,
+    pick,
+    preferred,
+)
 from .methods import REGISTRY
+from .openings import peak_force_spread
 
 if TYPE_CHECKING:
     from .pipeline import Prediction
 
-#: The rule's name, printed with every design load.
-RULE = "two_body where it runs, else the largest opening load"
-
-
-def preferred() -> tuple[str, ...]:
-    """Methods picked before the largest peak, in registry order, where they ran (a
-    record with ``design_first``: the two-body method)."""
-    return tuple(m.name for m in REGISTRY.values() if m.design_first)
-
-
-#: The safety factor when the case gives none. parafill's assumption, not a published
-#: default: no published factor for this use was found (docs/design-load.md, "Safety
-#: factor"); 2.0 is the value of the two-body method's interface example.
-DEFAULT_SAFETY_FACTOR: float = 2.0
+__all__ = ["COLUMNS", "DEFAULT_SAFETY_FACTOR", "DEFAULT_SAFETY_FACTOR_SOURCE", "RULE",
+           "DesignLoad", "candidates", "design_columns", "design_dict", "design_lines",
+           "design_load", "gives_a_load", "is_candidate", "passed_over", "pick",
+           "preferred", "safety_factor_of", "under_prediction_note"]
 
 #: Where the default's value comes from (printed beside it).
 DEFAULT_SAFETY_FACTOR_SOURCE = ("parafill's assumption (no published default found; "
                                 "docs/design-load.md)")
-
-#: The batch's design-load columns.
-COLUMNS = ("design_load.method", "design_load.peak_force_N", "design_load.design_load_N")
 
 
 @dataclass(frozen=True)
@@ -104,59 +103,6 @@ class DesignLoad:
         return out
 
 
-def is_candidate(method: str) -> bool:
-    """Whether ``method``'s peak force may be a design load (its record's
-    ``opening_load``; an unregistered name is not)."""
-    record = REGISTRY.get(method)
-    return record is not None and record.opening_load
-
-
-def _one_row(results: Mapping[str, Any]) -> dict[str, NDArray[Any]]:
-    """One case's results as the one-row "<method>.<key>" columns the checks read."""
-    out: dict[str, NDArray[Any]] = {}
-    for name, result in results.items():
-        for key, value in result.to_dict().items():
-            if isinstance(value, int | float) and not isinstance(value, bool):
-                out[f"{name}.{key}"] = np.array([float(value)])
-    return out
-
-
-def passed_over(results: Mapping[str, Any]) -> dict[str, str]:
-    """method -> why the rule passes over its peak on this case (its record's
-    ``design_check``), for the methods that ran and give a peak force."""
-    columns = _one_row(results)
-    out: dict[str, str] = {}
-    for name in results:
-        record = REGISTRY.get(name)
-        if record is None or record.design_check is None:
-            continue
-        rows, why = record.design_check(1, columns)
-        if bool(rows[0]):
-            out[name] = why
-    return out
-
-
-def candidates(results: Mapping[str, Any]) -> dict[str, float]:
-    """method -> peak force [N] of the results that give an opening load and that no
-    design check passes over."""
-    skip = passed_over(results)
-    out: dict[str, float] = {}
-    for name, result in results.items():
-        peak = getattr(result, "peak_force_N", None)
-        if (is_candidate(name) and name not in skip and peak is not None
-                and math.isfinite(peak) and peak > 0):
-            out[name] = float(peak)
-    return out
-
-
-def pick(peaks: Mapping[str, float]) -> str | None:
-    """The rule: the first of :func:`preferred` among ``peaks``, else the largest."""
-    for name in preferred():
-        if name in peaks:
-            return name
-    return max(peaks, key=lambda k: peaks[k]) if peaks else None
-
-
 def safety_factor_of(value: float | None) -> tuple[float, str]:
     """(the factor, where it came from): the case's, else the default."""
     if value is None:
@@ -186,8 +132,6 @@ def under_prediction_note(method: str, spread: Mapping[str, Any],
 
 
 def _spread(method: str) -> dict[str, Any]:
-    from .openings import peak_force_spread
-
     return peak_force_spread(method)
 
 
@@ -228,36 +172,6 @@ def design_load(pred: Prediction, uncertainty: bool = True) -> DesignLoad:
             notes.append(note)
     return DesignLoad(method, peak, factor, source, load, candidates=peaks,
                       uncertainty=spread, notes=tuple(notes))
-
-
-def design_columns(results: Mapping[str, NDArray[Any]], methods: tuple[str, ...],
-                   safety_factor: NDArray[np.float64]) -> dict[str, NDArray[Any]]:
-    """The batch's :data:`COLUMNS` from its ``<method>.peak_force_N`` columns, by the
-    same rule as :func:`design_load`, row by row (NaN/None where no method gave an
-    opening load). safety_factor: the rows' ``design.safety_factor`` (NaN: the
-    default)."""
-    n = len(safety_factor)
-    peaks = {m: np.asarray(results[f"{m}.peak_force_N"], dtype=float).copy()
-             for m in methods if is_candidate(m) and f"{m}.peak_force_N" in results}
-    for m, value in peaks.items():
-        check = REGISTRY[m].design_check
-        if check is not None:
-            rows, _ = check(n, results)
-            value[rows] = np.nan
-    chosen = np.full(n, None, dtype=object)
-    peak = np.full(n, np.nan)
-    order = [m for m in preferred() if m in peaks]
-    rest = [m for m in peaks if m not in order]
-    for m in rest:  # the largest of the others ...
-        value = peaks[m]
-        better = np.isfinite(value) & (value > 0) & ~(value <= peak)
-        chosen[better], peak[better] = m, value[better]
-    for m in reversed(order):  # ... unless a preferred method ran on the row
-        value = peaks[m]
-        ran = np.isfinite(value) & (value > 0)
-        chosen[ran], peak[ran] = m, value[ran]
-    factor = np.where(np.isnan(safety_factor), DEFAULT_SAFETY_FACTOR, safety_factor)
-    return {COLUMNS[0]: chosen, COLUMNS[1]: peak, COLUMNS[2]: factor * peak}
 
 
 def gives_a_load(pred: Prediction) -> bool:
