@@ -107,7 +107,7 @@ def pick(peaks: Mapping[str, float]) -> str | None:
 def design_columns(results: Mapping[str, NDArray[Any]], methods: tuple[str, ...],
                    safety_factor: NDArray[np.float64]) -> dict[str, NDArray[Any]]:
     """The batch's :data:`COLUMNS` from its ``<method>.peak_force_N`` columns, by the
-    same rule as :func:`design_load`, row by row (NaN/None where no method gave an
+    same rule as :func:`parafill.design.design_load`, row by row (NaN/None where no method gave an
     opening load). safety_factor: the rows' ``design.safety_factor`` (NaN: the
     default)."""
     n = len(safety_factor)

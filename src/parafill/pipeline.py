@@ -60,8 +60,8 @@ class Prediction:
                 if getattr(r, "warnings", ())}
 
     def _repr_html_(self) -> str:
-        """Jupyter's display: the methods side by side (parafill.report.prediction_html)."""
-        from .report import prediction_html
+        """Jupyter's display: the methods side by side (parafill.display.prediction_html)."""
+        from .display import prediction_html
 
         return prediction_html(self)
 

@@ -174,8 +174,8 @@ class MonteCarloResult:
     landing: dict[str, Any] | None = None
 
     def _repr_html_(self) -> str:
-        """Jupyter's display: the statistics table (parafill.report.montecarlo_html)."""
-        from ..report import montecarlo_html
+        """Jupyter's display: the statistics table (parafill.display.montecarlo_html)."""
+        from ..display import montecarlo_html
 
         return montecarlo_html(self)
 

@@ -17,8 +17,8 @@ import io
 import re
 from typing import TYPE_CHECKING
 
+from ..display.labels import method_title
 from .histories import QUANTITIES, method_histories
-from .labels import method_title
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
