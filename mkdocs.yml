@@ -76,6 +76,7 @@ nav:
       - Validation: validation.md
       - Reconstruct and calibrate: reconstruct.md
       - Performance: performance.md
+      - Architecture, the layers: architecture.md
   - API reference:
       - api/index.md
       - Cases: api/inputs.md

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 from functools import lru_cache
 
+from .methods import REGISTRY
 from .quantities import QUANTITY, Quantity
 from .results import DescentResult, ReefStageResult, ReleaseResult
 
@@ -24,8 +25,6 @@ OTHER_RESULTS: tuple[type, ...] = (ReefStageResult, DescentResult, ReleaseResult
 def result_types() -> tuple[type, ...]:
     """The registered methods' result types, in registry order, then
     :data:`OTHER_RESULTS`."""
-    from .methods import REGISTRY
-
     found = dict.fromkeys(m.result_type for m in REGISTRY.values())
     found.update(dict.fromkeys(OTHER_RESULTS))
     return tuple(found)

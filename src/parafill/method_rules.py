@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from .case_arrays import ArrayOutput, BoolArray, CaseArrays, Notes
 from .inputs import Case, ThreeStage
+from .solve.handbook import INFINITE_MASS_X1_WARNING
 
 #: The seed model's effective fill constant n_eff = t_f v_L / D0 is flagged when it
 #: differs from the handbook n for the canopy by more than this factor either way.
@@ -246,8 +247,6 @@ def knacke_design_check(n: int, columns: Mapping[str, NDArray[Any]]
     where pflanz ran and its X1 is below INFINITE_MASS_X1_WARNING (the warning knacke
     itself gives), the payload slows during the fill and Knacke's peak is an upper
     bound, not the load; the design-load rule passes it over there."""
-    from .solve.handbook import INFINITE_MASS_X1_WARNING
-
     x1 = columns.get("pflanz.reduction_factor_x1")
     if x1 is None:
         return np.zeros(n, dtype=bool), ""

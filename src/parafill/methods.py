@@ -64,7 +64,9 @@ from .results import (
     TwoBodyResult,
 )
 from .solve import handbook
+from .solve.trajectory import one_case
 from .solve.trajectory.arrays import drag_area_growth_arrays
+from .solve.two_body import run_two_body as run
 from .solve.two_body.arrays import two_body_arrays
 
 __all__ = ["FILL_CONSTANT_RATIO_WARNING", "MASS_BALANCE_CAVEAT", "REGISTRY", "Fit", "Method",
@@ -301,16 +303,12 @@ def mass_balance_arrays(inputs: CaseArrays) -> ArrayOutput:
 
 
 def run_drag_area_growth(case: Case) -> DragAreaGrowthResult | None:
-    from .solve.trajectory import one_case
-
     return one_case.run_drag_area_growth(case)
 
 
 def run_two_body(case: Case) -> TwoBodyResult | None:
     """Body and canopy on an elastic riser (solve.two_body); None without a drag area
     or a fill constant."""
-    from .solve.two_body import run_two_body as run
-
     return run(case)
 
 

@@ -26,6 +26,10 @@ from importlib import resources
 from typing import TYPE_CHECKING, Any
 
 from .errors import InputError
+from .io import case_from_dict, units
+from .io.fields import FIELDS
+from .io.units import split_quantity, to_si
+from .methods import REGISTRY, check_names, get
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -89,8 +93,6 @@ class Opening:
 
     def case(self) -> Case:
         """The parafill Case these inputs describe (catalogue keys filled from the type)."""
-        from .io import case_from_dict
-
         data: dict[str, Any] = {"name": self.name}
         for path, val in self.inputs.items():
             section, _, name = path.partition(".")
@@ -136,8 +138,6 @@ def _si(where: str, name: str, value: Any) -> float | None:
         raise InputError(where, value, "must be a number or a string with a unit")
     if isinstance(value, int | float):
         return float(value)
-    from .io.fields import FIELDS
-    from .io.units import registry, split_quantity, to_si
 
     if name in FIELDS:
         return to_si(FIELDS[name], value, where)
@@ -146,7 +146,7 @@ def _si(where: str, name: str, value: Any) -> float | None:
     except InputError:  # text, e.g. a canopy type
         return None
     try:
-        q = registry().Quantity(number, unit or "dimensionless")
+        q = units.registry().Quantity(number, unit or "dimensionless")
     except Exception:  # text, e.g. a canopy type
         return None
     target = _OUTPUT_UNITS.get(name)
@@ -254,14 +254,11 @@ def _fill_time_is_prediction(opening: Opening, method: str, result: Any) -> bool
     """False when this method's fill time was derived from the measured fill time: the
     entry's fill constant was (``fill_time_given``) and the method's record says this
     result's fill time comes from n (:attr:`parafill.methods.Method.fill_time_from_n`)."""
-    from .methods import get
-
     return not (opening.fill_time_given and get(method).fill_time_from_n(result))
 
 
 def _rows(opening: Opening, methods: tuple[str, ...] | None = None
           ) -> list[dict[str, Any]]:
-    from .methods import REGISTRY, check_names
     from .pipeline import predict
 
     names = check_names(methods)

@@ -13,6 +13,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from .catalogue import assumed_supplied, assumption_note, fill_from_catalogue
+from .display import prediction_html
 from .errors import InputError, ParafillError
 from .governing import RULE, governing_method
 from .height import descent_after_fill, fill_end, line_stretch_problem
@@ -61,8 +63,6 @@ class Prediction:
 
     def _repr_html_(self) -> str:
         """Jupyter's display: the methods side by side (parafill.display.prediction_html)."""
-        from .display import prediction_html
-
         return prediction_html(self)
 
     def to_dict(self) -> dict[str, Any]:
@@ -110,7 +110,6 @@ def _assumption_notes(case: Case, results: dict[str, Any]) -> dict[str, tuple[st
     run without it (their record's ``missing`` on the case with those keys unset)."""
     if case.canopy.type is None:
         return {}
-    from .catalogue import assumed_supplied, assumption_note
 
     keys = assumed_supplied(case)
     note = assumption_note(case)
@@ -140,8 +139,6 @@ def predict(case: Case, methods: Iterable[str] | None = None, strict: bool = Fal
                          "with parafill.read_case, or build one with parafill.Case(...))")
     names = check_names(methods)
     if case.canopy.type is not None:
-        from .catalogue import fill_from_catalogue
-
         case = fill_from_catalogue(case)
     if case.drogue is not None:  # the main stage's results, with the whole sequence
         sequence = run_sequence(case, names)

@@ -49,6 +49,7 @@ from typing import Any
 
 import numpy as np
 
+from ..methods import fits
 from ..records.events import TraceEvents
 from ..records.read import FloatArray, Record
 
@@ -56,8 +57,6 @@ from ..records.read import FloatArray, Record
 def fit_methods() -> tuple[str, ...]:
     """The methods that can be fitted: those whose registry record has a fit
     (:attr:`parafill.methods.Method.fit`), in the order of their ranks."""
-    from ..methods import fits
-
     return fits()
 
 
@@ -65,8 +64,6 @@ def default_fit_methods() -> tuple[str, ...]:
     """The methods fitted when none is named: those whose fit has
     :attr:`~parafill.methods.Fit.fit_by_default` (not two_body, asked for by name:
     each of its fits runs the two-body solver a few hundred times, about 10-60 s)."""
-    from ..methods import fits
-
     return fits(by_default=True)
 
 

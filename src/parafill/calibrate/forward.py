@@ -38,6 +38,8 @@ from ..inputs import Case
 from ..models import drag_area_growth as dag
 from ..models import pflanz as pf
 from ..models.added_mass import ADDED_MASS
+from ..solve.mass_balance import MassBalanceProblem, MassBalanceSettings, trial_history
+from ..solve.trajectory import TrajectoryProblem
 
 FloatArray = NDArray[np.float64]
 
@@ -61,8 +63,6 @@ class Opening:
 
     @classmethod
     def from_case(cls, case: Case, gravity: float) -> Opening:
-        from ..solve.trajectory import TrajectoryProblem
-
         if case.reefing:
             raise InputError("reefing", len(case.reefing), "reconstruct fits unreefed "
                              "openings; remove the [[reefing]] stages (or fit the last "
@@ -147,23 +147,17 @@ def _added_many(op: Opening, added: Any, T: FloatArray) -> FloatArray:
 
 
 def _problem(op: Opening, porosity: float, inflow: float) -> object:
-    from ..solve.mass_balance import MassBalanceProblem
-
     return replace(MassBalanceProblem.from_case(op.case), effective_porosity=porosity,
                    inflow_coefficient=inflow)
 
 
 def _loose() -> object:
-    from ..solve.mass_balance import MassBalanceSettings
-
     return MassBalanceSettings(rtol=1e-8, atol_scale=1e-10)
 
 
 def seed_force(op: Opening, fill_time: float, t: FloatArray) -> FloatArray:
     """The seed model's drag [N] at ``t`` [s after line stretch] for a trial t_f [s],
     continued after t_f at the full drag area, straight down (module doc)."""
-    from ..solve.mass_balance import trial_history
-
     hist = trial_history(_problem(op, 0.0, 1.0), fill_time, points=201,  # type: ignore[arg-type]
                          settings=_loose())  # type: ignore[arg-type]
     out = np.interp(t, hist["time_s"], hist["force_N"])
@@ -196,8 +190,6 @@ def constant_area_speed(v0: float, dt: FloatArray, mass: float, added_mass: floa
 
 def seed_volume_terms(op: Opening, fill_time: float) -> tuple[float, float]:
     """(A, B) [m^3] at a trial t_f: V(t_f) = k A - 2 C B (module doc)."""
-    from ..solve.mass_balance import trial_history
-
     a = trial_history(_problem(op, 0.0, 1.0), fill_time, points=3,  # type: ignore[arg-type]
                       settings=_loose())["volume_m3"][-1]  # type: ignore[arg-type]
     b = trial_history(_problem(op, -0.5, 0.0), fill_time, points=3,  # type: ignore[arg-type]

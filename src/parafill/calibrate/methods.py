@@ -18,8 +18,14 @@ import numpy as np
 from ..constants import G0
 from ..errors import InputError, ParafillError, check_type
 from ..inputs import Case
+from ..methods import REGISTRY
+from ..models import pflanz as pf
+from ..models.geometry import hemisphere_volume
 from ..records.events import OpeningContext, TraceEvents, find_events
 from ..records.read import Record
+from ..solve.handbook import run_knacke, run_pflanz
+from ..solve.mass_balance import solve_mass_balance
+from ..solve.trajectory import solve_trajectory
 from . import forward as fw
 from .fit import (
     FLOORS,
@@ -74,8 +80,6 @@ def fit_drag_area_growth(op: fw.Opening, data: _Data, events: TraceEvents) -> Me
     first when the record runs on after the fill; if C_k then comes out at most
     RAMP_FIT_MIN_OVERINFLATION (no overshoot, so no ramp to see) or the four are not
     fixed together, the fit is redone with t_k/t_f held at the case's value (or 1)."""
-    from ..solve.trajectory import solve_trajectory
-
     c = op.case.canopy
     relax0 = c.overinflation_relaxation if c.overinflation_relaxation is not None else 1.0
     n0 = min(max(events.fill_time_s * op.velocity / op.nominal_diameter, 0.6), 45.0)
@@ -125,8 +129,6 @@ def fit_drag_area_growth(op: fw.Opening, data: _Data, events: TraceEvents) -> Me
 def fit_mass_balance(op: fw.Opening, data: _Data, events: TraceEvents,
                      parameter: str = "inflow_coefficient") -> MethodFit:
     """The seed model: fit its fill time, then k (or C) from it (module doc of forward)."""
-    from ..solve.mass_balance import solve_mass_balance
-
     if parameter not in SEED_PARAMETERS:
         raise InputError("--seed-parameter", parameter, f"must be one of {SEED_PARAMETERS}")
     c = op.case.canopy.require("effective_porosity", "mass-balance model")
@@ -183,8 +185,6 @@ def fit_mass_balance(op: fw.Opening, data: _Data, events: TraceEvents,
 
 
 def _full_volume(op: fw.Opening) -> float:
-    from ..models.geometry import hemisphere_volume
-
     v = op.case.canopy.full_volume
     return float(v) if v is not None else hemisphere_volume(op.nominal_diameter)
 
@@ -194,8 +194,6 @@ def _full_volume(op: fw.Opening) -> float:
 
 def pflanz_fill_time(case: Case) -> float:
     """t_f [s] the case gives Pflanz's method (model.pflanz_fill_time); InputError."""
-    from ..solve.handbook import run_knacke
-    from ..solve.mass_balance import solve_mass_balance
 
     choice = case.model.pflanz_fill_time
     if choice == "knacke":
@@ -210,8 +208,6 @@ def pflanz_fill_time(case: Case) -> float:
 
 
 def fit_pflanz(op: fw.Opening, data: _Data, events: TraceEvents) -> MethodFit:
-    from ..models import pflanz as pf
-    from ..solve.handbook import run_pflanz
 
     t_f = pflanz_fill_time(op.case)
     j0 = op.case.canopy.growth_exponent or 2.0
@@ -256,8 +252,6 @@ def reconstruct(record: Record, case: Case, methods: Iterable[str] | None = None
     :func:`~parafill.calibrate.fit.fit_methods`) to it, each by its registry record's
     fit (:class:`parafill.methods.Fit`). A method that cannot run on the case is left
     out with its reason in the trace warnings; InputError if none can."""
-    from ..methods import REGISTRY
-
     check_type(record, Record, "record", "a Record (parafill.records.read_record)")
     check_type(case, Case, "case", "a parafill.Case")
     known = fit_methods()

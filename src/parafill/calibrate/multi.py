@@ -44,9 +44,14 @@ import numpy as np
 
 from ..errors import InputError, ParafillError, check_path
 from ..inputs import Case
+from ..io import read_case
 from ..io.fields import FIELDS
+from ..many.batch_input import field_bounds
+from ..methods import get
+from ..records import RecordColumns, read_record
 from .fit import Z95, Parameter, default_fit_methods, finite, log_interval
 from .methods import Reconstruction, reconstruct
+from .two_body import CASE_KEYS, RISER_CLEARED
 
 _COLUMN_KEYS = ("time", "force", "acceleration", "speed", "altitude", "pressure",
                 "time_unit", "force_unit", "acceleration_unit", "speed_unit", "altitude_unit",
@@ -244,8 +249,6 @@ def triangular(low: float, mode: float, high: float, support: tuple[float, float
 
 def _support(path: str, search: tuple[float, float]) -> tuple[float, float]:
     """The key's valid range (an open end moved inside it) within the search bounds."""
-    from ..many.batch_input import field_bounds
-
     bounds, _ = field_bounds(path)
     lo = max(bounds.get("ge", -math.inf), float(np.nextafter(bounds.get("gt", -math.inf),
                                                              math.inf)), search[0])
@@ -270,8 +273,6 @@ def _path(key: str) -> str:
     """The case key of fitted parameter ``key`` (the two-body fit's riser stiffness and
     snatch velocity, :data:`.two_body.CASE_KEYS`; the seed model's inflow coefficient;
     else the canopy's)."""
-    from .two_body import CASE_KEYS
-
     if key in CASE_KEYS:
         return CASE_KEYS[key]
     return f"model.{key}" if key == "inflow_coefficient" else f"canopy.{key}"
@@ -281,7 +282,6 @@ def _with_riser(changes: dict[str, Any]) -> dict[str, Any]:
     """``changes``, with the riser's other stiffness inputs cleared where it sets EA."""
     if "riser.stiffness" not in changes:
         return changes
-    from .two_body import RISER_CLEARED
 
     return {**changes, **RISER_CLEARED}
 
@@ -292,8 +292,6 @@ def _predict(case: Case, method: str, signal: str | None = None) -> tuple[float,
     :attr:`~parafill.methods.Fit.record_signal`) the peak of what the record holds:
     the riser tension for a force record, else payload.mass times the body's sensed
     acceleration (:mod:`.two_body`)."""
-    from ..methods import get
-
     r: Any = get(method).run(case)
     if r is None:
         raise InputError("method", method, "does not run on the calibrated case")
@@ -306,8 +304,6 @@ def _predict(case: Case, method: str, signal: str | None = None) -> tuple[float,
 def calibrate_tests(tests: list[TestEntry], methods: list[str] | None = None,
                     seed_parameter: str = "inflow_coefficient") -> Calibration:
     """Reconstruct every test, then combine per group (module doc)."""
-    from ..io import read_case
-    from ..records import RecordColumns, read_record
 
     groups: dict[str, list[tuple[TestEntry, Reconstruction]]] = {}
     for entry in tests:
@@ -363,8 +359,6 @@ def calibrate_tests(tests: list[TestEntry], methods: list[str] | None = None,
 
 def _leave_one_out(members: list[tuple[TestEntry, Reconstruction]], method: str,
                    keys: list[str]) -> dict[str, dict[str, float | None]]:
-    from ..methods import get
-
     out: dict[str, dict[str, float | None]] = {}
     if len(members) < 2:
         return out

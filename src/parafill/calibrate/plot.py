@@ -6,6 +6,8 @@ from typing import Any
 
 import numpy as np
 
+from ..methods import label_of
+from ..plotting.common import no_mathtext
 from ..records.events import filtered
 from .methods import Reconstruction
 
@@ -18,8 +20,6 @@ def plot_reconstruction(rec: Reconstruction, title: str | None = None, ax: Any =
     if ax is None:
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from ..methods import label_of
 
     ev = rec.events
     lo, hi = ev.window_s
@@ -52,7 +52,6 @@ def plot_reconstruction(rec: Reconstruction, title: str | None = None, ax: Any =
                     va="top", ha="right", fontsize=8)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("force [N]")
-    from ..plotting.common import no_mathtext
 
     ax.set_title(no_mathtext(title or f"{rec.case.name}: record and fitted models"))
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1)

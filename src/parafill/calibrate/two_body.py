@@ -41,10 +41,13 @@ from typing import Any
 
 import numpy as np
 
+from ..constants import RHO0
 from ..errors import InputError, ParafillError
 from ..inputs import Case
 from ..records.events import TraceEvents
 from ..records.read import FloatArray, Record
+from ..solve.two_body import TwoBodyProblem, TwoBodySettings, solve_two_body
+from ..solve.two_body.one_case import TwoBodyIntegrator, _integrate, sample
 from . import forward as fw
 from .fit import MethodFit, Spec, _curve_on_window, _Data, _fit, _line_stretch, _param, _Shifted
 
@@ -94,8 +97,6 @@ def two_body_signal(case: Case, signal: str, t: FloatArray, *, span_s: float | N
     (no interpolation between stored samples: the fit's finite differences need a
     forward model smooth in its parameters). The run goes on to ``span_s`` (default
     t.max()); ``t`` >= 0."""
-    from ..solve.two_body import TwoBodyProblem, TwoBodySettings
-    from ..solve.two_body.one_case import TwoBodyIntegrator, _integrate, sample
 
     st = TwoBodySettings(rtol=rtol, atol_scale=1e-10)
     pb = TwoBodyProblem.from_case(case, st)
@@ -150,8 +151,6 @@ def fit_two_body(op: fw.Opening, base: _Data, events: TraceEvents, record: Recor
     """EA, snatch velocity, n and C_k fitted to the record (module doc), within
     ``window_s`` [s] where given (the arguments in the order of the other fits',
     :class:`parafill.methods.Fit`, then the whole record and the window it was given)."""
-    from ..constants import RHO0
-    from ..solve.two_body import TwoBodyProblem, solve_two_body
 
     case = op.case
     if case.deployment.altitude is not None:  # the density of line stretch (module doc)

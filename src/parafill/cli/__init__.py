@@ -19,7 +19,9 @@ from typing import Annotated, Any
 import typer
 from typer.exceptions import TyperException
 
+from .. import __version__
 from ..errors import ParafillError
+from ..io.atomic import ABANDONED
 from . import batch, compare, core, dyna, envelope, openrocket, reconstruct, report, validate
 from .output import plain
 
@@ -35,8 +37,6 @@ app = typer.Typer(
 
 def _version(value: bool) -> None:
     if value:
-        from .. import __version__
-
         print(f"parafill {__version__}")
         raise typer.Exit()
 
@@ -110,8 +110,6 @@ def _terminate(signum: int, frame: Any) -> None:
 def _interrupted(how: str, code: int) -> None:
     """One line: the command stopped, and what it did not write (files it was writing
     are absent; an earlier file at such a path is as it was)."""
-    from ..io.atomic import ABANDONED
-
     kept = ""
     if ABANDONED:
         paths = ", ".join(sorted(str(p) for p in ABANDONED))

@@ -12,8 +12,16 @@ import typer
 from rich.console import Console
 
 from ..errors import InputError
+from ..inputs import nearest
+from ..io import read_case
+from ..labels import unit_of
+from ..methods import check_names
 from ..methods import names as method_names
+from ..warning_codes import MEANINGS, meaning
 from .core import UnitsOption, check_units
+from .kernels_notice import compile_notice
+from .landing import print_landing
+from .output import convert, fmt, print_json, user_text
 
 MethodOption = Annotated[
     list[str] | None,
@@ -69,8 +77,6 @@ def print_left_out(method: list[str] | None, console: Console) -> None:
 
 def print_caveats(caveats: Mapping[str, str], console: Console) -> None:
     """Each method's caveat (true of every row, so not in the warnings column), once."""
-    from .output import user_text
-
     for method, text in caveats.items():
         console.print(f"[yellow]note ({method}, every row):[/yellow] {user_text(text)}",
                       markup=True, highlight=False)
@@ -137,8 +143,6 @@ def batch_cmd(
     in bounded memory; otherwise it is held in memory. Everything is checked before
     any work (input readable and its columns known, output writable and not the input,
     the scheduler reachable); the output appears only when complete."""
-    from .kernels_notice import compile_notice
-
     with _collector_for_a_run() as settled, compile_notice(Console(stderr=True)):
         _batch(cases_file, output, method, workers, scheduler, chunk_size, settled,
                warning_text, descent)
@@ -207,7 +211,6 @@ def _batch(cases_file: Path, output: Path, method: list[str] | None, workers: in
         run_batch,
         streamable,
     )
-    from .output import user_text
 
     console = Console(stderr=True)
     names = check_methods(method)
@@ -309,11 +312,9 @@ def sweep_cmd(
     chunk_size: ChunkOption = None,
 ) -> None:
     """Solve a case over a grid of inputs; line plot (one --vary) or contours (two)."""
-    from ..io import read_case
     from ..io.tables import check_table_output, write_table
     from ..many.sweep import parse_vary, run_sweep
     from ..plotting.many import plot_sweep
-    from .kernels_notice import compile_notice
 
     console = Console(stderr=True)
     varies = [parse_vary(v) for v in vary]
@@ -374,12 +375,9 @@ def montecarlo_cmd(
     """Monte Carlo: mean, std and P1/P5/P50/P95/P99 of fill time and peak force per method;
     with a ground or a dispersed wind, the landing spread (--sensitivity: Sobol' indices
     instead)."""
-    from ..io import read_case
     from ..io.tables import check_table_output, write_table
     from ..many.montecarlo import run_montecarlo
     from ..plotting.many import plot_histograms
-    from .kernels_notice import compile_notice
-    from .output import print_json
 
     check_units(units)
     console = Console(stderr=True)
@@ -394,8 +392,6 @@ def montecarlo_cmd(
     workers = _parallel(workers, scheduler, console)
     with compile_notice(console):
         if landing_method is not None:
-            from ..methods import check_names
-
             check_names([landing_method])
         result = run_montecarlo(read_case(case_file), samples, seed, method, workers=workers,
                                 scheduler=scheduler, chunk_size=chunk_size, progress=True,
@@ -423,11 +419,9 @@ def _sensitivity(case_file: Path, base: int, seed: int | None, json_out: bool,
                  workers: int | None, scheduler: str | None, chunk_size: int | None,
                  console: Console) -> None:
     """montecarlo --sensitivity: run the Saltelli design, print or write the indices."""
-    from ..io import read_case
     from ..io.tables import write_table
     from ..many.sensitivity import check_base, run_sensitivity
     from ..plotting.many import plot_sobol
-    from .output import print_json
 
     check_base(base)
     workers = _parallel(workers, scheduler, console)
@@ -456,7 +450,6 @@ def print_sensitivity(result: Any, console: Console) -> None:
 
     from ..design import RULE
     from ..many.sensitivity import INDICES, LARGEST_PEAK
-    from .output import user_text
 
     console.print(f"[bold]Sobol' indices[/bold]: {result.base_samples} base samples, "
                   f"{result.runs} cases, seed {result.seed}")
@@ -482,9 +475,7 @@ def print_montecarlo(result: Any, console: Console, system: str = "si") -> None:
     from rich.markup import escape
     from rich.table import Table
 
-    from ..labels import unit_of
     from ..many.stats import PERCENTILES
-    from .output import convert, fmt, user_text
 
     console.print(f"[bold]Monte Carlo[/bold]: {result.samples} samples, seed {result.seed}")
     for method, keys in result.stats.items():
@@ -515,8 +506,6 @@ def print_montecarlo(result: Any, console: Console, system: str = "si") -> None:
         for message in result.error_examples:
             console.print(f"  e.g. {user_text(message)}")
     if result.landing is not None:
-        from .landing import print_landing
-
         print_landing(result.landing, console)
 
 
@@ -526,8 +515,6 @@ def warnings_cmd(
         "method (low_speed_form); default: every code.")] = None,
 ) -> None:
     """What each warning code of a batch, sweep or Monte Carlo row means."""
-    from ..inputs import nearest
-    from ..warning_codes import MEANINGS, meaning
 
     if code is None:
         for name, text in MEANINGS.items():

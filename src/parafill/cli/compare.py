@@ -19,7 +19,11 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from ..errors import InputError
+from ..io import read_case
 from ..labels import label_and_unit
+from ..methods import REGISTRY
+from .core import with_design_load
 from .output import convert, fmt, print_json
 
 if TYPE_CHECKING:
@@ -52,8 +56,6 @@ def compare_dict(pred: Prediction) -> dict[str, Any]:
     """The JSON object: "case", one object per method run, "skipped" (every method not
     run, with why), "not_applicable" (those the case lacks inputs for), "design_load"
     (parafill.design) where a method that ran gives a peak force."""
-    from .core import with_design_load
-
     data = with_design_load(pred)
     na = not_applicable(pred)
     if na:
@@ -119,8 +121,6 @@ def descent_lines(pred: Prediction, system: str = "si") -> list[str]:
 
 def print_compare(pred: Prediction, console: Console, system: str = "si") -> None:
     """The comparison table, its notes, the methods not run, the catalogue's values."""
-    from ..methods import REGISTRY
-
     table, notes = compare_table(pred, system)
     console.print(table)
     for key in pred.results:
@@ -160,8 +160,6 @@ def compare_cmd(
     units: Annotated[str, typer.Option("--units", help="Display units: si or us.")] = "si",
 ) -> None:
     """Every applicable method on one case: fill time, fill distance, peak force, shock factor."""
-    from ..errors import InputError
-    from ..io import read_case
     from ..pipeline import predict
 
     if units not in ("si", "us"):

@@ -8,15 +8,19 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 
+from ..catalogue import all_types, sources
+from ..errors import InputError
+from ..examples import example_case, example_text
+from ..io import read_case
+from ..io.atomic import check_output, write_text_atomic
 from ..io.units import check_system
-from .output import print_json, print_prediction
+from ..methods import check_names, names
+from .output import print_json, print_prediction, user_text
 
 UnitsOption = Annotated[str, typer.Option("--units", help="Display units: si or us.")]
 
 
 def _method_names() -> str:
-    from ..methods import names
-
     return ", ".join(names())
 
 
@@ -39,11 +43,8 @@ def predict_cmd(
         "docs/report.md).")] = None,
 ) -> None:
     """Every method that can run on a case file; for each one that cannot, why not."""
-    from ..io import read_case
-
     check_units(units)
     if histories is not None:  # refuse a bad output path before the work
-        from ..io.atomic import check_output
 
         check_output(histories, [case_file], "--histories")
     pred = _predict_some(read_case(case_file), method)
@@ -68,8 +69,6 @@ def with_design_load(pred: Any) -> dict[str, Any]:
 
 def _predict_some(case: Any, methods: list[str] | None) -> Any:
     """predict(case, methods); an InputError when no method could run (exit 2)."""
-    from ..errors import InputError
-    from ..methods import check_names
     from ..pipeline import predict
 
     pred = predict(case, check_names(methods or None))
@@ -96,8 +95,6 @@ def example_cmd(
     units: UnitsOption = "si",
 ) -> None:
     """Run a worked example (c9: the seed paper's C-9 at 20,000 ft)."""
-    from ..errors import InputError
-    from ..examples import example_case, example_text
 
     check_units(units)
     if output is not None and not toml:
@@ -107,8 +104,6 @@ def example_cmd(
         if output is None:
             print(text, end="")
         else:
-            from ..io.atomic import write_text_atomic
-
             write_text_atomic(output, text, field="-o")
             print(output)
         return
@@ -134,7 +129,6 @@ def plot_cmd(
 ) -> None:
     """PNG figures of the methods that ran: the seed model's velocity, canopy volume for
     trial t_f and force (when it runs), and every method's force and velocity overlaid."""
-    from ..io import read_case
     from ..plotting import check_trials, write_core_figures
     from ..plotting.common import check_targets, prepare_dir
     from ..plotting.mass_balance import CORE_FIGURES
@@ -150,8 +144,6 @@ def plot_cmd(
     if "mass_balance" in pred.results:
         paths += write_core_figures(pred.case, out, trial, inputs=(case_file,))
     elif trial:
-        from ..errors import InputError
-
         raise InputError("--trial", trial, "the volume figure needs the seed model, which "
                          f"did not run: {pred.skipped.get('mass_balance')}")
     paths += write_overlays(pred, out, inputs=(case_file,))
@@ -167,8 +159,6 @@ def canopies_cmd(
     """The canopy catalogue: C_D0, C_x, fill constant n, growth exponent j, L_s/D0, D_p/D0."""
     from rich.table import Table
 
-    from ..catalogue import all_types, sources
-    from .output import user_text
 
     types = all_types()
     if json_out:

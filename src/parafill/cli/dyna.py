@@ -11,14 +11,16 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from ..io import read_case
+from ..io.atomic import check_new_directory
+from ..io.fields import FIELDS
+from ..io.units import to_si
 from .output import fmt, print_json, user_text
 
 
 def _quantity(text: str | None, field: str, option: str) -> float | None:
     if text is None:
         return None
-    from ..io.fields import FIELDS
-    from ..io.units import to_si
 
     return to_si(FIELDS[field], text, option)
 
@@ -47,8 +49,6 @@ def dyna_cmd(
     """Write an explicit ALE/FSI LS-DYNA deck of the case (not run here; docs/dyna.md)."""
     from ..interop.dyna.deck import write_deck_dir
     from ..interop.dyna.model import build_model
-    from ..io import read_case
-    from ..io.atomic import check_new_directory
 
     check_new_directory(out_dir, "-o")  # before the work (an existing file is refused)
     case = read_case(case_file)
@@ -82,7 +82,6 @@ def dyna_results_cmd(
     prediction = None
     full_volume = None
     if case_file is not None:
-        from ..io import read_case
         from ..pipeline import predict
 
         case = read_case(case_file)

@@ -10,7 +10,10 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 
+from ..governing import RULE
+from ..io import read_case
 from .batch import MethodOption, PlotOption, check_plot_dir
+from .output import fmt, print_json, user_text
 
 
 def envelope_cmd(
@@ -26,11 +29,9 @@ def envelope_cmd(
     method: MethodOption = None,
 ) -> None:
     """Minimum deployment height (start of the case to steady descent) over a grid."""
-    from ..io import read_case
     from ..many.envelope import run_envelope
     from ..many.sweep import parse_vary
     from ..plotting.many import plot_envelope
-    from .output import print_json
 
     varies = [parse_vary(v) for v in vary]
     check_plot_dir(plot)
@@ -47,8 +48,6 @@ def print_envelope(result: Any, console: Console) -> None:
     """The rows as a rich table, then the rule and the margin."""
     from rich.table import Table
 
-    from ..governing import RULE
-    from .output import fmt, user_text
 
     table = Table(title=f"Minimum deployment height (from {result.starts_at.replace('_', ' ')}"
                   " to steady descent)", title_justify="left")

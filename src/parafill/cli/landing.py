@@ -8,6 +8,7 @@ from rich.console import Console
 from rich.markup import escape
 
 from ..labels import quantity
+from ..many.stats import PERCENTILES
 from .output import fmt
 
 #: Landing keys printed (headed by their result fields' short headings and units,
@@ -25,8 +26,6 @@ def heading(key: str) -> str:
 def print_landing(spread: dict[str, Any], console: Console) -> None:
     """The landing statistics as one rich table, then the spread's radii."""
     from rich.table import Table
-
-    from ..many.stats import PERCENTILES
 
     keys = [k for k in PRINTED if spread.get(k, {}).get("n")]
     if not keys:

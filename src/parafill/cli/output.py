@@ -14,6 +14,7 @@ from rich.table import Table
 from ..io.units import US_UNITS as _US_UNITS
 from ..io.units import display
 from ..labels import label_and_unit, quantity, unit_of
+from ..methods import REGISTRY, names
 
 
 def plain(text: Any) -> str:
@@ -32,8 +33,6 @@ def user_text(text: Any) -> str:
 
 def method_names() -> tuple[str, ...]:
     """The registered method names (:mod:`parafill.methods`)."""
-    from ..methods import names
-
     return tuple(names())
 
 
@@ -100,8 +99,6 @@ def stage_table(stages: list[dict[str, Any]], system: str = "si") -> Table:
 
 def _title(method: str) -> str:
     """The method's title from the registry (the key itself for an unknown one)."""
-    from ..methods import REGISTRY
-
     if method == "release":
         return "Release to line stretch (free flight)"
     return REGISTRY[method].title if method in REGISTRY else method

@@ -20,6 +20,9 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..constants import G0
+from ..errors import InputError
+from ..io import read_case
+from ..io.atomic import check_output
 from ..methods import fits
 from .output import fmt, print_json
 
@@ -44,8 +47,6 @@ _METHOD_OPTION = _Opt("--method", help=method_help())
 
 
 def _window(text: str | None) -> tuple[float, float] | None:
-    from ..errors import InputError
-
     if text is None:
         return None
     try:
@@ -216,9 +217,6 @@ def reconstruct_cmd(
 
     from ..calibrate.methods import fitted_case, reconstruct
     from ..calibrate.output import case_toml, check_directory, save_figure
-    from ..errors import InputError
-    from ..io import read_case
-    from ..io.atomic import check_output
     from ..records import RecordColumns, find_events
     from ..records.select import prepare
 
@@ -370,8 +368,6 @@ def calibrate_cmd(
         for group, text in texts.items():
             path = output / names[group]
             if path.resolve() in inputs:
-                from ..errors import InputError
-
                 raise InputError("-o", str(path), "is one of the tests' inputs")
             write_atomic(path, text)
             written.append(path)

@@ -7,6 +7,9 @@ from typing import Annotated
 
 import typer
 
+from ..errors import InputError
+from ..io import read_case
+from ..io.atomic import check_output
 from .core import UnitsOption, check_units
 
 
@@ -25,9 +28,6 @@ def report_cmd(
     units: UnitsOption = "si",
 ) -> None:
     """One self-contained HTML report: inputs, every method side by side, figures, sources."""
-    from ..errors import InputError
-    from ..io import read_case
-    from ..io.atomic import check_output
     from ..pipeline import predict
     from ..report import ReportSection, write_report
 

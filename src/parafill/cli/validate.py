@@ -16,6 +16,8 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from ..errors import InputError
+from ..io.atomic import atomic_path
 from .core import UnitsOption, check_units
 from .output import convert, fmt, print_json
 
@@ -118,8 +120,6 @@ def print_validation(table: pd.DataFrame, console: Console, system: str = "si") 
 
 def _plot_dir(plot_dir: Path) -> Path:
     """The directory, created if needed; InputError when it cannot be."""
-    from ..errors import InputError
-
     if plot_dir.exists() and not plot_dir.is_dir():
         raise InputError("--plot", str(plot_dir), "must be a directory, not a file")
     try:
@@ -135,7 +135,6 @@ def _plot_dir(plot_dir: Path) -> Path:
 def write_figure(table: pd.DataFrame, plot_dir: Path) -> Path:
     """validation.png in ``plot_dir``, complete or absent (parafill.io.atomic: a temp
     file beside it, then os.replace)."""
-    from ..io.atomic import atomic_path
     from ..plotting import validation as figures
 
     target = _plot_dir(plot_dir) / FIGURE_NAME

@@ -6,6 +6,9 @@ A method's title and reference are on its registry record (:class:`parafill.meth
 
 from __future__ import annotations
 
+from ..labels import label_and_unit, quantity
+from ..methods import title_of
+
 ATMOSPHERE_REFERENCE = ("U.S. Standard Atmosphere, 1976 (NOAA/NASA/USAF), density at the "
                         "geometric altitude, computed with the ambiance library.")
 
@@ -29,24 +32,18 @@ _SUFFIXES: tuple[tuple[str, str], ...] = (
 def method_title(key: str) -> str:
     """The display title of method ``key``: its record's short title, else its title
     (the key itself when it is not registered)."""
-    from ..methods import title_of
-
     return title_of(key)
 
 
 def result_label(key: str) -> str:
     """The label of result key ``key`` (its result field's, :mod:`parafill.labels`; the
     key itself when no result class labels it)."""
-    from ..labels import label_and_unit
-
     return label_and_unit(key)[0]
 
 
 def result_unit(key: str) -> str:
     """The SI unit of result key ``key`` as the report's detail tables print it: its
     result field's (none for a number without a unit), else the one its suffix names."""
-    from ..labels import quantity
-
     q = quantity(key)
     if q is not None:
         return "" if q.unit == "-" else q.unit

@@ -6,6 +6,7 @@ from importlib import resources
 
 from ..errors import InputError
 from ..inputs import Case
+from ..io.case_file import case_from_dict
 
 EXAMPLES = {"c9": "c9.toml"}
 
@@ -20,8 +21,6 @@ def example_text(name: str) -> str:
 def example_case(name: str) -> Case:
     """The shipped example as a validated :class:`parafill.inputs.Case`."""
     import tomllib
-
-    from ..io.case_file import case_from_dict
 
     data = tomllib.loads(example_text(name))
     return case_from_dict(data)

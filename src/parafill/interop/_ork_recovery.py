@@ -43,7 +43,7 @@ from typing import Any
 from xml.etree.ElementTree import Element
 
 from ..errors import InputError
-from ._ork_format import MAX_ORK_NUMBER
+from ._ork_format import MAX_ORK_NUMBER, document_bytes
 
 #: OpenRocket line-material names (as its material database spells them, compared with
 #: runs of spaces collapsed and letters lower-cased) -> the riser-material catalogue
@@ -199,8 +199,6 @@ def read_recovery(path: str | Path) -> dict[str, ParachuteRecovery]:
     defusedxml (no entity, no external reference is resolved)."""
     import defusedxml.ElementTree as DET
     from defusedxml import DefusedXmlException
-
-    from ._ork_format import document_bytes
 
     data = document_bytes(path)
     try:

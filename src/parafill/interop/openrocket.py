@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 
 from ..atmosphere import density
+from ..catalogue import lookup
 from ..constants import G0, RHO0
 from ..errors import InputError, ParafillError, check_path, check_type
 from ..inputs import MAX_NAME_LENGTH, Canopy, Case, Deployment, Payload
@@ -68,6 +69,7 @@ from ._ork_recovery import (
     case_keys,
     read_recovery,
 )
+from ._ork_sequence import run_sequences
 
 __all__ = [
     "DEFAULT_PARACHUTE_CD", "DeploymentCase", "DeploymentState", "OpenRocketAnalysis",
@@ -510,8 +512,6 @@ def analyse_ork(path: str | Path, simulation: str | None = None, *,
     """
     check_path(path, "file")
     if canopy_type is not None and canopy_type != AUTO_CANOPY_TYPE:
-        from ..catalogue import lookup
-
         lookup(canopy_type)  # an unknown type fails once, here
     doc = read_ork(path)
     options = {"velocity": velocity, "altitude": altitude, "mass": mass,
@@ -520,7 +520,6 @@ def analyse_ork(path: str | Path, simulation: str | None = None, *,
     analysis = OpenRocketAnalysis(doc)
     analysis.deployments = [_deployment_case(s, options)
                             for s in deployment_states(doc, simulation)]
-    from ._ork_sequence import run_sequences
 
     analysis.sequences = run_sequences(analysis.deployments)
     for s in doc.streamers:

@@ -10,6 +10,7 @@ from typing import Any
 
 from pydantic import BaseModel
 
+from .. import catalogue
 from ..errors import InputError
 from ..inputs import (
     Canopy,
@@ -25,7 +26,7 @@ from ..inputs import (
     Wind,
     nearest,
 )
-from .fields import FIELDS, LANDING_UNCERTAIN, UNIT_FIELDS
+from .fields import CASE_ONLY_FIELDS, FIELDS, LANDING_UNCERTAIN, UNIT_FIELDS, resolve
 from .units import pure_number, to_si
 
 _SECTIONS = ("canopy", "payload", "deployment", "model", "three_stage", "wind", "drogue",
@@ -138,8 +139,6 @@ def _check_table(table: Any, where: str, valid: Any) -> None:
 
 
 def _uncertain_spec(key: str) -> Any:
-    from .fields import CASE_ONLY_FIELDS, resolve
-
     if key in LANDING_UNCERTAIN:
         return CASE_ONLY_FIELDS[key]
     try:
@@ -225,7 +224,6 @@ def _apply_catalogue(case: Case) -> Case:
     """Fill canopy keys left out from the catalogue when ``canopy.type`` is given."""
     if case.canopy.type is None:
         return case
-    from .. import catalogue
 
     fill = getattr(catalogue, "fill_from_catalogue", None)
     return case if fill is None else fill(case)

@@ -33,6 +33,8 @@ from numpy.typing import NDArray
 
 from ..errors import ParafillError
 from ..inputs import Case
+from ..io.fields import LANDING_UNCERTAIN
+from .stats import statistics
 
 #: The per-sample landing columns (table column -> DescentResult key or landing point).
 KEYS: tuple[str, ...] = ("drift_m", "landing_x_m", "landing_y_m", "time_to_ground_s",
@@ -44,8 +46,6 @@ PREFIX = "landing."
 def wanted(case: Case) -> bool:
     """Whether a Monte Carlo run of ``case`` gives a landing spread: it has a ground
     (``deployment.ground_altitude``) or disperses the wind."""
-    from ..io.fields import LANDING_UNCERTAIN
-
     return case.deployment.ground_altitude is not None or any(
         p in case.uncertainty for p in LANDING_UNCERTAIN)
 
@@ -93,8 +93,6 @@ def spread(table: pd.DataFrame) -> dict[str, Any]:
     """The landing statistics of a samples table (its ``landing.*`` columns): each key's
     statistics, the mean landing point and the radii about it holding 50 % and 95 %
     of the points; ``methods``: how many samples each method landed."""
-    from .stats import statistics
-
     out: dict[str, Any] = {}
     for k in KEYS:
         col = PREFIX + k

@@ -30,9 +30,10 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from .. import inputs
+from ..display import montecarlo_html
 from ..errors import InputError, check_type
 from ..inputs import Case
-from ..io.fields import FIELDS
+from ..io.fields import FIELDS, LANDING_UNCERTAIN
 from . import landing
 from .batch import ERROR_COLUMN, run_batch
 from .batch_input import out_of_range
@@ -84,8 +85,6 @@ def check_uncertainty(case: Case, landing: bool = False) -> dict[str, dict[str, 
     """Every ``[uncertainty]`` entry of ``case`` checked: dotted path -> parameters.
     landing: the wind (``wind.speed``, ``wind.direction``) may be dispersed too (it acts
     on the landing pass, :mod:`parafill.many.landing`, not on the batch)."""
-    from ..io.fields import LANDING_UNCERTAIN
-
     if not case.uncertainty:
         raise InputError("uncertainty", None, "the case has no [uncertainty] table; add one "
                          "entry per uncertain input, e.g. effective_porosity = "
@@ -175,8 +174,6 @@ class MonteCarloResult:
 
     def _repr_html_(self) -> str:
         """Jupyter's display: the statistics table (parafill.display.montecarlo_html)."""
-        from ..display import montecarlo_html
-
         return montecarlo_html(self)
 
     def to_dict(self) -> dict[str, Any]:

@@ -21,7 +21,9 @@ from numpy.typing import NDArray
 
 from ..errors import InputError
 from ..inputs import Case
+from ..io.case_file import case_from_dict
 from ..io.fields import FIELDS, TEXT_FIELDS, FieldSpec, resolve
+from ..io.units import to_si
 from .batch import as_frame, run_batch
 from .batch_input import NUMERIC_PATHS, parse_chunk
 
@@ -66,8 +68,6 @@ def vary(name: str, start: float, stop: float, count: int) -> Vary:
 
 def parse_vary(text: str) -> Vary:
     """A :class:`Vary` from ``name=start:stop:count`` (``velocity=40:120:41``)."""
-    from ..io.units import to_si
-
     name, sep, grid = text.partition("=")
     parts = grid.split(":")
     if not sep or len(parts) != 3:
@@ -166,8 +166,6 @@ def case_to_row(case: Case) -> dict[str, Any]:
 
 
 def _check_row_is_case(case: Case, row: dict[str, Any]) -> None:
-    from ..io.case_file import case_from_dict
-
     if case.deployment.starts_at_release:
         raise InputError("deployment.deployment_method", case.deployment.deployment_method,
                          "a case that starts at release cannot be a batch row: batch, sweep "

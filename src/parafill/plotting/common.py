@@ -12,6 +12,9 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..errors import InputError
+from ..io.atomic import atomic_path, check_output
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
@@ -50,16 +53,12 @@ def no_mathtext(text: str) -> str:
 
 def check_targets(paths: Iterable[Path], inputs: Iterable[Any] = ()) -> list[Path]:
     """Each figure path checked before any work (InputError if one cannot be written)."""
-    from ..io.atomic import check_output
-
     sources = list(inputs)
     return [check_output(p, sources, field="figure") for p in paths]
 
 
 def save_figure(fig: Figure, path: Path) -> Path:
     """Write ``fig`` as PNG to ``path``, complete or not at all."""
-    from ..io.atomic import atomic_path
-
     with atomic_path(path, field="figure") as tmp:
         fig.savefig(tmp, dpi=DPI, format="png")
     return path
@@ -67,8 +66,6 @@ def save_figure(fig: Figure, path: Path) -> Path:
 
 def prepare_dir(out_dir: Path, field: str = "--out") -> Path:
     """``out_dir``, created if needed; InputError if it cannot be."""
-    from ..errors import InputError
-
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError(field, str(out), "must be a directory", "it is a file")

@@ -7,6 +7,10 @@
 
 from __future__ import annotations
 
+from ..io.fields import FIELDS
+from ..labels import quantity
+from ..methods import label_of
+
 #: Case keys: dotted path -> label with symbol and SI unit.
 FIELD_LABELS: dict[str, str] = {
     "canopy.nominal_diameter": "Nominal diameter D0 [m]",
@@ -44,8 +48,6 @@ FIELD_LABELS: dict[str, str] = {
 }
 
 def _by_alias() -> dict[str, str]:
-    from ..io.fields import FIELDS
-
     out: dict[str, str] = {}
     for path, spec in FIELDS.items():
         label = FIELD_LABELS.get(path)
@@ -64,7 +66,6 @@ def axis_label(name: str) -> str:
     aliases = _by_alias()
     if name in aliases:
         return aliases[name]
-    from ..labels import quantity
 
     method, _, key = name.partition(".")
     q = quantity(key) if key else None
@@ -77,6 +78,4 @@ def axis_label(name: str) -> str:
 def method_label(key: str) -> str:
     """A short legend name for a method key: its registry record's label
     (:attr:`parafill.methods.Method.legend`; the key itself when not registered)."""
-    from ..methods import label_of
-
     return label_of(key)

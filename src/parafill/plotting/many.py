@@ -14,7 +14,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
+from ..design import RULE
 from ..errors import InputError
+from ..io.atomic import atomic_path
 from ..many.sweep import PLOTTED_KEYS
 from .labels import axis_label, method_label
 
@@ -37,8 +39,6 @@ def figure_dir(out_dir: str | Path, field: str = "--plot") -> Path:
 
 def save_figure(fig: Any, path: Path, field: str = "--plot") -> Path:
     """``fig`` as a PNG at ``path``, complete or not at all (parafill.io.atomic)."""
-    from ..io.atomic import atomic_path
-
     with atomic_path(path, field=field) as tmp:
         fig.savefig(tmp, dpi=120, format="png")
     return path
@@ -174,8 +174,6 @@ def envelope_figure(result: EnvelopeResult) -> Any:
     speed, a line per flight-path angle (and mass, when both vary); the envelope.png of
     ``parafill envelope --plot`` and the chart of ``parafill report --envelope``."""
     from matplotlib.figure import Figure
-
-    from ..design import RULE
 
     fig = Figure(figsize=(6.4, 4.4), layout="constrained")
     ax = fig.add_subplot()

@@ -21,6 +21,12 @@ from typing import TYPE_CHECKING, Any
 from ..errors import InputError
 from ..inputs import Case
 from ..results import MassBalanceResult
+from ..solve.mass_balance import (
+    MassBalanceProblem,
+    MassBalanceSettings,
+    solve_mass_balance,
+    trial_history,
+)
 from .common import check_targets, new_axes, prepare_dir, save_figure, set_title
 
 if TYPE_CHECKING:
@@ -71,8 +77,6 @@ def plot_volume_trials(case: Case, trials_s: Sequence[float], ax: Axes | None = 
 
     The trial whose end volume meets V_max first is the fill time.
     """
-    from ..solve.mass_balance import MassBalanceProblem, trial_history
-
     problem = MassBalanceProblem.from_case(case)
     fig, ax = _axes(ax)
     for i, t_f in enumerate(sorted(trials_s)):
@@ -115,8 +119,6 @@ def default_trials(case: Case, result: MassBalanceResult) -> list[float]:
     """Trial fill times for :func:`plot_volume_trials` [s]: the paper-steps fill
     time t_p and t_p - 3 and t_p - 6 search steps (0.38, 0.35, 0.32 s for the C-9,
     as in paper Fig 2); t_f * (0.84, 0.92, 1.0) if any of those would be <= 0."""
-    from ..solve.mass_balance import MassBalanceSettings
-
     step = MassBalanceSettings().paper_step_s
     t_p = _paper_step_fill_time(case, result, step)
     trials = [t_p - k * step for k in DEFAULT_TRIAL_STEPS]
@@ -134,7 +136,6 @@ def _paper_step_fill_time(case: Case, result: MassBalanceResult, step: float) ->
     """
     if result.fill_time_search == "paper-steps":
         return result.fill_time_s
-    from ..solve.mass_balance import MassBalanceProblem, solve_mass_balance, trial_history
 
     problem = MassBalanceProblem.from_case(case)
 
@@ -177,8 +178,6 @@ def write_core_figures(case: Case, out_dir: Path, trials: list[float] | None,
     :func:`default_trials`), checked by :func:`check_trials`. ``inputs``: files the
     figures must not overwrite. Each figure is complete or not written.
     """
-    from ..solve.mass_balance import solve_mass_balance
-
     check_trials(trials)
     out = prepare_dir(out_dir)
     paths = check_targets([out / name for name in CORE_FIGURES], inputs)

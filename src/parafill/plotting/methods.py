@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..methods import REGISTRY
 from .common import check_targets, new_axes, prepare_dir, save_figure, set_title
 
 if TYPE_CHECKING:
@@ -65,8 +66,6 @@ def plot_methods(pred: Prediction, quantity: str = "force_N", ax: Any = None) ->
     against time from line stretch, zoomed on the opening, fill ends and peaks marked;
     the figure (the caller's when ``ax`` is given)."""
     import numpy as np
-
-    from ..methods import REGISTRY
 
     label = dict((q, lab) for q, lab, _ in OVERLAYS)[quantity]
     fig, ax = new_axes(ax)

@@ -41,6 +41,7 @@ import numpy as np
 
 from ..constants import G0
 from ..errors import InputError
+from ..models.added_mass import ADDED_MASS
 from .read import FloatArray, Record
 
 #: Below this sample rate [Hz] the record is not filtered.
@@ -260,8 +261,6 @@ def measured_velocity(t: FloatArray, f: FloatArray, t_ls: float, ctx: OpeningCon
     d((m + m_a) v)/dt = m g sin(gamma) - F (trapezoid), with m_a at the drag-area
     fraction the record shows, T = 2 F/(rho v^2 (C_D S)max) (fixed-point passes)."""
     from scipy.integrate import cumulative_trapezoid
-
-    from ..models.added_mass import ADDED_MASS
 
     after = t >= t_ls
     tt = np.concatenate([[t_ls], t[after]])

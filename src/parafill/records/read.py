@@ -36,6 +36,8 @@ from numpy.typing import NDArray
 
 from ..constants import G0
 from ..errors import InputError, check_path
+from ..io import units
+from ..io.units import check_unit
 
 FloatArray = NDArray[np.float64]
 
@@ -130,12 +132,10 @@ def _normal(name: str) -> str:
 
 def unit_factor(unit: str, quantity: str, where: str) -> float:
     """SI value of 1 ``unit`` for ``quantity`` (pint); InputError naming ``where``."""
-    from ..io.units import check_unit, registry
-
     dimension, si, _ = QUANTITIES[quantity]
     text = _UNIT_ALIASES.get(unit.strip(), unit.strip()) if isinstance(unit, str) else unit
     text = check_unit(text, where)  # bounded before pint evaluates it
-    ureg = registry()
+    ureg = units.registry()
     try:
         q = ureg.Quantity(1.0, text)
     except Exception:

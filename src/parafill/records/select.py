@@ -16,9 +16,16 @@ from pathlib import Path
 import numpy as np
 
 from ..constants import G0
-from .events import TraceEvents
+from ..errors import InputError
+from .events import MIN_SIGNAL_TO_NOISE, TraceEvents, noise_level
 from .formats import FlightLog, read_log
-from .openings import FlightEvents, Opening, find_flight_events
+from .openings import (
+    SPIKE_NEIGHBOUR_FRACTION,
+    SPIKE_TEST_MIN_RATE_HZ,
+    FlightEvents,
+    Opening,
+    find_flight_events,
+)
 from .read import Record, RecordColumns, read_record
 
 
@@ -82,8 +89,6 @@ def prepare(path: Path, fmt: str | None, columns: RecordColumns, mass_kg: float 
             if accel is None and mass_kg is not None:
                 accel = record.force_N / mass_kg + G0
             if accel is None:
-                from ..errors import InputError
-
                 raise InputError("--event", event, "a force record without a case has no "
                                  "acceleration to find events in; give --case")
             flight = find_flight_events(record.time_s, accel, None, record.speed_m_s,
@@ -132,8 +137,6 @@ def drop_spikes(record: Record) -> Record:
     that median, is a glitch of the logger, never an opening (the rule of
     :mod:`.openings`); without this the largest-force rule of a generic record would
     take it as the peak."""
-    from .events import MIN_SIGNAL_TO_NOISE, noise_level
-    from .openings import SPIKE_NEIGHBOUR_FRACTION, SPIKE_TEST_MIN_RATE_HZ
 
     t, f = record.time_s, record.force_N
     if f.size < 8 or record.sample_rate_hz < SPIKE_TEST_MIN_RATE_HZ:

@@ -6,6 +6,7 @@ from __future__ import annotations
 from html import escape
 from typing import Any
 
+from ..design import RULE
 from .figures import figure_svg
 
 
@@ -17,7 +18,6 @@ def _cell(value: Any, digits: int = 5) -> str:
 
 def envelope_html(result: Any, index: int = 0) -> str:
     """The chart and the table of an :class:`parafill.many.envelope.EnvelopeResult`."""
-    from ..design import RULE
     from ..plotting.many import envelope_figure
 
     where = "release" if result.starts_at == "release" else "line stretch"

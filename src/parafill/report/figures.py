@@ -18,6 +18,8 @@ import re
 from typing import TYPE_CHECKING
 
 from ..display.labels import method_title
+from ..errors import InputError
+from ..plotting.common import no_mathtext
 from .histories import QUANTITIES, method_histories
 
 if TYPE_CHECKING:
@@ -58,8 +60,6 @@ def overlay_figure(pred: Prediction, quantity: str, *, figsize: tuple[float, flo
 
     labels = dict(PLOTTED)
     if quantity not in labels:
-        from ..errors import InputError
-
         raise InputError("quantity", quantity, f"must be one of {', '.join(labels)}")
     fig = Figure(figsize=figsize, layout="constrained")
     FigureCanvasAgg(fig)
@@ -81,7 +81,6 @@ def overlay_figure(pred: Prediction, quantity: str, *, figsize: tuple[float, flo
         drawn += 1
     ax.set_xlabel("time from line stretch t [s]")
     ax.set_ylabel(labels[quantity])
-    from ..plotting.common import no_mathtext
 
     ax.set_title(f"{no_mathtext(pred.case.name)}: {labels[quantity].split(' [')[0]}",
                  fontsize="medium")

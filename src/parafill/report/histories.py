@@ -38,8 +38,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError
+from ..errors import InputError, check_type
 from ..io.atomic import atomic_path, check_output
+from ..methods import REGISTRY
 from ..quantities import HISTORY, Quantity
 
 if TYPE_CHECKING:
@@ -69,8 +70,6 @@ FloatArray = NDArray[np.float64]
 def _derived_drag_area(key: str, result: Any, pred: Prediction) -> FloatArray | None:
     """The drag area history of a method that gives it by a law, not as an array (its
     record's :attr:`~parafill.methods.Method.drag_area_history`), or None."""
-    from ..methods import REGISTRY
-
     law = REGISTRY[key].drag_area_history if key in REGISTRY else None
     return None if law is None else law(result, pred.case)
 
@@ -117,8 +116,6 @@ def method_histories(pred: Prediction) -> dict[str, dict[str, FloatArray]]:
 
 def _with_histories() -> str:
     """The registered methods whose result type has a ``time_s`` history, in words."""
-    from ..methods import REGISTRY
-
     have = [m.name for m in REGISTRY.values()
             if "time_s" in {f.name for f in dataclasses.fields(m.result_type)}]
     return ", ".join(have[:-1]) + f" and {have[-1]}" if len(have) > 1 else "".join(have)
@@ -174,7 +171,6 @@ def write_histories(pred: Prediction, path: str | Path, layout: str = "wide",
     columns, nulls for missing values (needs pyarrow: ``pip install parafill[parquet]``).
     ``inputs``: files that must not be overwritten (InputError naming ``option``).
     """
-    from ..errors import check_type
     from ..pipeline import Prediction
 
     check_type(pred, Prediction, "pred", "a Prediction (parafill.predict)")

@@ -17,6 +17,8 @@ from typing import Any
 import numpy as np
 
 from ...errors import InputError
+from ...io.atomic import atomic_directory
+from . import readme
 from .model import GAMMA_AIR, NQUAD, DynaModel
 
 #: Name of the deck and of the description the results reader reads, in DIR.
@@ -257,8 +259,6 @@ def describe(model: DynaModel, numbering: Numbering) -> dict[str, Any]:
 def write_deck_dir(model: DynaModel, out_dir: str | Path) -> Path:
     """Write ``DIR/model.k``, ``DIR/parafill-dyna.json`` and ``DIR/README.md``; the
     directory is complete or absent (parafill.io.atomic)."""
-    from ...io.atomic import atomic_directory
-    from .readme import readme_text
 
     bad = [r for r in model.size_rules() if not r.ok]
     if bad:
@@ -270,5 +270,5 @@ def write_deck_dir(model: DynaModel, out_dir: str | Path) -> Path:
         deck.export_file(str(tmp / DECK_FILE))
         (tmp / META_FILE).write_text(json.dumps(describe(model, numbering), indent=1) + "\n",
                                      encoding="utf-8")
-        (tmp / README_FILE).write_text(readme_text(model, numbering), encoding="utf-8")
+        (tmp / README_FILE).write_text(readme.readme_text(model, numbering), encoding="utf-8")
     return Path(out_dir)

@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from ...plotting.common import check_targets, new_axes, prepare_dir, save_figure, set_title
+from ...plotting.methods import plot_methods
 from .results import FsiResult
 
 #: File names written by :func:`write_figures`.
@@ -16,8 +18,6 @@ def write_figures(fsi: FsiResult, prediction: Any, out_dir: Path, case_name: str
     """``dyna_force.png``: the FSI riser force over every method's force history;
     ``dyna_volume.png``: the FSI canopy volume over the seed model's. Each complete or
     absent. ``prediction``: a :class:`parafill.pipeline.Prediction` or None."""
-    from ...plotting.common import check_targets, new_axes, prepare_dir, save_figure, set_title
-    from ...plotting.methods import plot_methods
 
     out = prepare_dir(out_dir, field="--plot")
     targets = check_targets([out / name for name in FIGURES], inputs)

@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...errors import InputError
+from .deck import META_FILE
 from .geometry import closed_volume, projected_diameter
 
 Array = NDArray[np.float64]
@@ -256,8 +257,6 @@ def first_crossing(time: Array, values: Array, level: float) -> float | None:
 
 
 def read_meta(directory: str | Path) -> dict[str, Any]:
-    from .deck import META_FILE
-
     path = Path(directory) / META_FILE
     try:
         meta: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))

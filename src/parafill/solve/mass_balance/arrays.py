@@ -22,6 +22,11 @@ from ...case_arrays import ArrayOutput, CaseArrays, FloatArray, Notes
 from ...constants import G0
 from ...errors import ParafillError
 from ...inputs import Deployment, ModelOptions
+from ...models import geometry
+from ...models.descent import BELOW_STEADY_DESCENT_TEMPLATE, below_steady_descent
+from . import batch as kernel
+from . import solve_mass_balance
+from .one_case import case_warning_rules
 
 #: The case keys the kernel needs on a row (the others are solved one by one).
 NEEDED: tuple[str, ...] = ("canopy.suspension_line_length", "canopy.drag_area",
@@ -42,8 +47,6 @@ def _default(values: FloatArray, default: Any) -> FloatArray:
 def mass_balance_arrays(inputs: CaseArrays) -> ArrayOutput:
     """The seed model on the active rows of ``inputs`` (module doc): result columns under
     the kernel's RESULT_KEYS, each row's warnings, and per-row errors."""
-    from ...models import geometry
-    from . import batch as kernel
 
     n = inputs.n
     hemisphere_volume = _on_arrays(geometry.hemisphere_volume)
@@ -84,8 +87,6 @@ def mass_balance_arrays(inputs: CaseArrays) -> ArrayOutput:
 def _one_by_one(inputs: CaseArrays, rows: list[int], output: ArrayOutput) -> None:
     """The one-case solver on each row's Case: its to_dict() in the columns, its
     warnings, or its error."""
-    from . import solve_mass_balance
-
     out = output.columns
     warned: list[int] = []
     messages: list[tuple[str, ...]] = []
@@ -112,8 +113,6 @@ def _failures(args: tuple[FloatArray, ...], inflow: FloatArray, form: str,
     """One message per failed row: the kernel's, and for a row that cannot fill the
     reasons the one-case solver gives (outflow above inflow at line stretch; negative
     net inflow at terminal velocity, so longer fills hold less air)."""
-    from ...models import geometry
-    from . import batch as kernel
 
     d0, ls, cds, c, m, rho, vl, vmax = (a[bad] for a in args)
     inflow_k = inflow[bad]
@@ -141,8 +140,6 @@ def _failures(args: tuple[FloatArray, ...], inflow: FloatArray, form: str,
 def _warnings(inputs: CaseArrays, rows: NDArray[np.intp], notes: Notes) -> None:
     """The seed solver's warnings on ``rows``: v_L below the steady descent rate, then
     its case warnings (one_case.case_warning_rules), both on arrays."""
-    from ...models.descent import BELOW_STEADY_DESCENT_TEMPLATE, below_steady_descent
-    from .one_case import case_warning_rules
 
     n = inputs.n
     v = inputs.values

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from ...constants import G0
 from ...models.added_mass import added_mass_linear, added_mass_none
 from ...models.mass_balance import drag_force, momentum_rate, volume_rate
+from ..dop853 import tableau
 
 FloatArray = NDArray[np.float64]
 IndexArray = NDArray[np.intp]
@@ -180,8 +181,6 @@ def _tableau() -> tuple[FloatArray, ...]:
     """scipy.integrate.DOP853's Butcher tableau and error weights (Hairer, Norsett and
     Wanner, Solving ODEs I, 2nd ed., Sec. II.10; scipy's own coefficients, loaded by
     :mod:`parafill.solve.dop853` without importing scipy.integrate)."""
-    from ..dop853 import tableau
-
     return tableau()
 
 

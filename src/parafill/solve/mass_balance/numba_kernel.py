@@ -18,6 +18,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
+from ..kernel_lock import parallel_region
 from ..numba_views import borrowed as _borrowed
 from . import batch_ode as ode
 from .numba_steps import (
@@ -374,7 +375,6 @@ def solve_numba(pr: ode.Params, st: ode.FastSettings) -> dict[str, np.ndarray]:
     nodes, weights = _gauss_nodes()
     res = np.empty((6, n))  # every entry written by the kernel
     status = np.empty(n, dtype=np.int8)
-    from ..kernel_lock import parallel_region
 
     with parallel_region(PARALLEL_BLOCK):
         solve_all(pr.form, params, S, nodes, weights, res, status)

@@ -505,8 +505,6 @@ def trial_history(
     end, which equals V_max only at the fill time) and force_N [N], on the grid of
     :func:`history_grid` (``points`` uniform samples plus 40 early ones).
     """
-    from ...errors import InputError
-
     if not (math.isfinite(fill_time_s) and fill_time_s > 0.0):
         raise InputError("fill_time_s", fill_time_s, "a trial fill time must be finite and > 0 s")
     if points < 2:

@@ -19,8 +19,9 @@ from numpy.typing import ArrayLike, NDArray
 from ...atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, density_array, log_density_spline
 from ...constants import RHO0
 from ...errors import InputError, ParafillError, SolverError
+from ..kernel_lock import parallel_region
 from . import layout as kn
-from .one_case import DENSITY_KINKS_M
+from .one_case import DENSITY_KINKS_M, solve_trajectory
 from .setup import Stage, TrajectoryProblem, TrajectorySettings
 
 #: Added-mass forms by code (as solve.mass_balance.batch.FORMS).
@@ -213,7 +214,6 @@ def drag_area_growth_many(
     use_numba = backend == "numba" or (backend == "auto" and numba_enabled())
     if not use_numba:
         return _per_case(arrays, st)
-    from ..kernel_lock import parallel_region
     from .kernel import solve_all
 
     P, ST, bad = _pack(arrays, st)
@@ -321,8 +321,6 @@ def problems_from_arrays(arrays: Mapping[str, ArrayLike],
 
 
 def _per_case(arrays: Mapping[str, ArrayLike], st: TrajectorySettings) -> dict[str, Any]:
-    from .one_case import solve_trajectory
-
     problems = problems_from_arrays(arrays, st)
     n = len(problems)
     out = np.full((n, kn.NOUT), np.nan)
