@@ -28,6 +28,8 @@ HEAVY = ("pandas", "pyarrow", "scipy", "numba", "llvmlite", "matplotlib", "pint"
 
 START_UP = ("a command's own machinery, loaded when the command runs: the command line's "
             "start-up (parafill --help) imports the registry and the input types only")
+RELEASE = ("the release phase's integration, loaded when a case that starts at release is "
+           "checked: the command line's start-up does not need it")
 PANDAS = "the module imports pandas and pyarrow, which start-up does not load"
 SCIPY = "the module imports scipy (the model chain), which start-up does not load"
 KERNEL = ("a compiled kernel: numba, imported when the batch runs and only where numba is "
@@ -39,6 +41,12 @@ NOT_YET = ("not moved yet: its module is being reworked (the catalogue looked up
 #: (importing module, imported module) -> why the import is inside a function.
 LAZY: dict[tuple[str, str], str] = {
     # the command line's start-up
+    ("parafill.cli.batch", "parafill.cli.kernels_notice"): START_UP,
+    ("parafill.cli.batch", "parafill.cli.landing"): START_UP,
+    ("parafill.cli.core", "parafill.examples"): START_UP,
+    ("parafill.cli.envelope", "parafill.governing"): START_UP,
+    ("parafill.inputs", "parafill.release"): RELEASE,
+    ("parafill.solve.trajectory.many", "parafill.solve.kernel_lock"): START_UP,
     ("parafill.cli.batch", "parafill.design"): START_UP,
     ("parafill.cli.batch", "parafill.many.stats"): START_UP,
     ("parafill.cli.compare", "parafill.design"): START_UP,

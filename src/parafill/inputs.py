@@ -31,7 +31,6 @@ from pydantic import (
 from .constants import RHO0
 from .errors import InputError
 from .fields import FIELDS, LANDING_UNCERTAIN
-from .release import line_stretch_deployment
 
 AddedMass = Literal["linear", "full", "none"]
 #: What drives the two-body method's canopy drag area: the drag-area-growth law, or the
@@ -654,6 +653,8 @@ class Case(_Frozen):
     @classmethod
     def _release_to_line_stretch(cls, data: Any) -> Any:
         """A case that starts at release: fly it to line stretch (parafill.release)."""
+        from .release import line_stretch_deployment
+
         dep = data.get("deployment") if isinstance(data, dict) else None
         if not isinstance(dep, dict) or dep.get("deployment_method") is None:
             return data

@@ -19,8 +19,6 @@ from ..methods import check_names
 from ..methods import names as method_names
 from ..warning_codes import MEANINGS, meaning
 from .core import UnitsOption, check_units
-from .kernels_notice import compile_notice
-from .landing import print_landing
 from .output import convert, fmt, print_json, user_text
 
 MethodOption = Annotated[
@@ -143,6 +141,8 @@ def batch_cmd(
     in bounded memory; otherwise it is held in memory. Everything is checked before
     any work (input readable and its columns known, output writable and not the input,
     the scheduler reachable); the output appears only when complete."""
+    from .kernels_notice import compile_notice
+
     with _collector_for_a_run() as settled, compile_notice(Console(stderr=True)):
         _batch(cases_file, output, method, workers, scheduler, chunk_size, settled,
                warning_text, descent)
@@ -315,6 +315,7 @@ def sweep_cmd(
     from ..io.tables import check_table_output, write_table
     from ..many.sweep import parse_vary, run_sweep
     from ..plotting.many import plot_sweep
+    from .kernels_notice import compile_notice
 
     console = Console(stderr=True)
     varies = [parse_vary(v) for v in vary]
@@ -378,6 +379,7 @@ def montecarlo_cmd(
     from ..io.tables import check_table_output, write_table
     from ..many.montecarlo import run_montecarlo
     from ..plotting.many import plot_histograms
+    from .kernels_notice import compile_notice
 
     check_units(units)
     console = Console(stderr=True)
@@ -476,6 +478,7 @@ def print_montecarlo(result: Any, console: Console, system: str = "si") -> None:
     from rich.table import Table
 
     from ..many.stats import PERCENTILES
+    from .landing import print_landing
 
     console.print(f"[bold]Monte Carlo[/bold]: {result.samples} samples, seed {result.seed}")
     for method, keys in result.stats.items():

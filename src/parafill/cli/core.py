@@ -10,7 +10,6 @@ from rich.console import Console
 
 from ..catalogue import all_types, sources
 from ..errors import InputError
-from ..examples import example_case, example_text
 from ..io import read_case
 from ..io.atomic import check_output, write_text_atomic
 from ..io.units import check_system
@@ -95,6 +94,8 @@ def example_cmd(
     units: UnitsOption = "si",
 ) -> None:
     """Run a worked example (c9: the seed paper's C-9 at 20,000 ft)."""
+    from ..examples import example_case, example_text
+
 
     check_units(units)
     if output is not None and not toml:

@@ -10,7 +10,6 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 
-from ..governing import RULE
 from ..io import read_case
 from .batch import MethodOption, PlotOption, check_plot_dir
 from .output import fmt, print_json, user_text
@@ -47,6 +46,8 @@ def envelope_cmd(
 def print_envelope(result: Any, console: Console) -> None:
     """The rows as a rich table, then the rule and the margin."""
     from rich.table import Table
+
+    from ..governing import RULE
 
 
     table = Table(title=f"Minimum deployment height (from {result.starts_at.replace('_', ' ')}"

@@ -19,7 +19,6 @@ from numpy.typing import ArrayLike, NDArray
 from ...atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, density_array, log_density_spline
 from ...constants import RHO0
 from ...errors import InputError, ParafillError, SolverError
-from ..kernel_lock import parallel_region
 from . import layout as kn
 from .one_case import DENSITY_KINKS_M, solve_trajectory
 from .setup import Stage, TrajectoryProblem, TrajectorySettings
@@ -208,6 +207,8 @@ def drag_area_growth_many(
     beyond a row's stages) and ``status`` (int8, :func:`status_message`).
     backend: "auto" (the kernel when :func:`numba_enabled`), "numba" or "per-case".
     """
+    from ..kernel_lock import parallel_region
+
     st = settings or TrajectorySettings()
     if backend not in ("auto", "numba", "per-case"):
         raise ValueError(f"backend must be 'auto', 'numba' or 'per-case', got {backend!r}")
