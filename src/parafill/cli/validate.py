@@ -1,6 +1,6 @@
 """``parafill validate [--json] [--plot DIR]``: every method against published openings.
 
-Presentation only: :func:`parafill.catalogue.openings.validate` does the work. The
+Presentation only: :func:`parafill.openings.validate` does the work. The
 table gives predicted over measured fill time and peak force for every opening and
 method; a second table the median and worst ratio per method.
 """
@@ -16,6 +16,8 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from ..errors import InputError
+from ..io.atomic import atomic_path
 from .core import UnitsOption, check_units
 from .output import convert, fmt, print_json
 
@@ -32,10 +34,10 @@ def _num(value: Any) -> float | None:
 
 def validate_dict(table: pd.DataFrame) -> dict[str, Any]:
     """The JSON object: "rows" (one per opening and method, the columns of
-    :data:`parafill.catalogue.openings.COLUMNS`), "summary" (per method and quantity:
+    :data:`parafill.openings.COLUMNS`), "summary" (per method and quantity:
     n, median_ratio, worst_ratio, worst_opening), "openings" (every entry with each
     value's citation, status and note, and its assumed_inputs) and "sources"."""
-    from ..catalogue import openings as op
+    from .. import openings as op
 
     rows = []
     for rec in table.to_dict(orient="records"):
@@ -92,7 +94,7 @@ def summary_table(summary: dict[str, dict[str, dict[str, Any]]]) -> Table:
 
 def print_validation(table: pd.DataFrame, console: Console, system: str = "si") -> None:
     """Both tables, the methods that did not run, the assumed inputs, the sources."""
-    from ..catalogue import openings as op
+    from .. import openings as op
 
     console.print(results_table(table, system))
     console.print(summary_table(op.summary(table)))
@@ -118,8 +120,6 @@ def print_validation(table: pd.DataFrame, console: Console, system: str = "si") 
 
 def _plot_dir(plot_dir: Path) -> Path:
     """The directory, created if needed; InputError when it cannot be."""
-    from ..errors import InputError
-
     if plot_dir.exists() and not plot_dir.is_dir():
         raise InputError("--plot", str(plot_dir), "must be a directory, not a file")
     from ..io.atomic import make_directory
@@ -133,7 +133,6 @@ def _plot_dir(plot_dir: Path) -> Path:
 def write_figure(table: pd.DataFrame, plot_dir: Path) -> Path:
     """validation.png in ``plot_dir``, complete or absent (parafill.io.atomic: a temp
     file beside it, then os.replace)."""
-    from ..io.atomic import atomic_path
     from ..plotting import validation as figures
 
     target = _plot_dir(plot_dir) / FIGURE_NAME
@@ -151,7 +150,7 @@ def validate_cmd(
     units: UnitsOption = "si",
 ) -> None:
     """Every applicable method against published measured openings: predicted/measured."""
-    from ..catalogue.openings import validate
+    from ..openings import validate
 
     check_units(units)
     table = validate()

@@ -12,6 +12,9 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..errors import InputError
+from ..io.atomic import atomic_path, check_output, make_directory
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
@@ -50,16 +53,12 @@ def no_mathtext(text: str) -> str:
 
 def check_targets(paths: Iterable[Path], inputs: Iterable[Any] = ()) -> list[Path]:
     """Each figure path checked before any work (InputError if one cannot be written)."""
-    from ..io.atomic import check_output
-
     sources = list(inputs)
     return [check_output(p, sources, field="figure") for p in paths]
 
 
 def save_figure(fig: Figure, path: Path) -> Path:
     """Write ``fig`` as PNG to ``path``, complete or not at all."""
-    from ..io.atomic import atomic_path
-
     with atomic_path(path, field="figure") as tmp:
         fig.savefig(tmp, dpi=DPI, format="png")
     return path
@@ -68,6 +67,4 @@ def save_figure(fig: Figure, path: Path) -> Path:
 def prepare_dir(out_dir: Path, field: str = "--out") -> Path:
     """``out_dir``, created if needed (:func:`parafill.io.atomic.make_directory`: a
     failed command removes it again); InputError if it cannot be."""
-    from ..io.atomic import make_directory
-
     return make_directory(out_dir, field)

@@ -8,6 +8,9 @@
 from __future__ import annotations
 
 from ..errors import InputError
+from ..io.fields import FIELDS
+from ..labels import quantity
+from ..methods import label_of
 
 #: Case keys: dotted path -> label with symbol and SI unit.
 FIELD_LABELS: dict[str, str] = {
@@ -46,8 +49,6 @@ FIELD_LABELS: dict[str, str] = {
 }
 
 def _by_alias() -> dict[str, str]:
-    from ..io.fields import FIELDS
-
     out: dict[str, str] = {}
     for path, spec in FIELDS.items():
         label = FIELD_LABELS.get(path)
@@ -68,7 +69,6 @@ def axis_label(name: str) -> str:
     aliases = _by_alias()
     if name in aliases:
         return aliases[name]
-    from ..labels import quantity
 
     method, _, key = name.partition(".")
     q = quantity(key) if key else None
@@ -81,8 +81,6 @@ def axis_label(name: str) -> str:
 def method_label(key: str) -> str:
     """A short legend name for a method key: its registry record's label
     (:attr:`parafill.methods.Method.legend`; the key itself when not registered)."""
-    from ..methods import label_of
-
     if not isinstance(key, str):
         raise InputError("key", key, "must be a method name (text)")
 

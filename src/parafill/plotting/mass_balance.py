@@ -21,6 +21,12 @@ from typing import TYPE_CHECKING, Any
 from ..errors import InputError, check_type
 from ..inputs import Case
 from ..results import MassBalanceResult
+from ..solve.mass_balance import (
+    MassBalanceProblem,
+    MassBalanceSettings,
+    solve_mass_balance,
+    trial_history,
+)
 from .common import check_targets, new_axes, prepare_dir, save_figure, set_title
 
 if TYPE_CHECKING:
@@ -73,7 +79,6 @@ def plot_volume_trials(case: Case, trials_s: Sequence[float], ax: Axes | None = 
     The trial whose end volume meets V_max first is the fill time.
     """
     check_type(case, Case, "case", "a parafill.Case")
-    from ..solve.mass_balance import MassBalanceProblem, trial_history
 
     problem = MassBalanceProblem.from_case(case)
     fig, ax = _axes(ax)
@@ -120,7 +125,6 @@ def default_trials(case: Case, result: MassBalanceResult) -> list[float]:
     as in paper Fig 2); t_f * (0.84, 0.92, 1.0) if any of those would be <= 0."""
     check_type(case, Case, "case", "a parafill.Case")
     check_type(result, MassBalanceResult, "result", "a MassBalanceResult")
-    from ..solve.mass_balance import MassBalanceSettings
 
     step = MassBalanceSettings().paper_step_s
     t_p = _paper_step_fill_time(case, result, step)
@@ -139,7 +143,6 @@ def _paper_step_fill_time(case: Case, result: MassBalanceResult, step: float) ->
     """
     if result.fill_time_search == "paper-steps":
         return result.fill_time_s
-    from ..solve.mass_balance import MassBalanceProblem, solve_mass_balance, trial_history
 
     problem = MassBalanceProblem.from_case(case)
 
@@ -185,7 +188,6 @@ def write_core_figures(case: Case, out_dir: Path, trials: list[float] | None,
     figures must not overwrite. Each figure is complete or not written.
     """
     check_type(case, Case, "case", "a parafill.Case")
-    from ..solve.mass_balance import solve_mass_balance
 
     check_trials(trials)
     out = prepare_dir(out_dir)

@@ -1,6 +1,6 @@
 """Measured openings from published tests, and parafill's error against them.
 
-The data live in ``openings.toml`` (a data file, like ``canopies.toml``): one entry
+The data live in ``catalogue/openings.toml`` (a data file, like ``canopies.toml``): one entry
 per published opening, every input and every measured output an inline table
 ``{value, source, status, note}`` with status "measured", "derived" or "assumed"
 (see the file's header and ``docs/validation.md``).
@@ -25,12 +25,16 @@ from functools import cache
 from importlib import resources
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError
+from .errors import InputError
+from .io import case_from_dict, units
+from .io.fields import FIELDS
+from .io.units import split_quantity, to_si
+from .methods import REGISTRY, check_names, get
 
 if TYPE_CHECKING:
     import pandas as pd
 
-    from ..inputs import Case
+    from .inputs import Case
 
 __all__ = ["COLUMNS", "STATUSES", "Opening", "Value", "all_openings", "lookup", "markdown",
            "opening_keys", "peak_force_spread", "present", "problems", "sources", "summary",
@@ -89,8 +93,6 @@ class Opening:
 
     def case(self) -> Case:
         """The parafill Case these inputs describe (catalogue keys filled from the type)."""
-        from ..io import case_from_dict
-
         data: dict[str, Any] = {"name": self.name}
         for path, val in self.inputs.items():
             section, _, name = path.partition(".")
@@ -120,7 +122,8 @@ class Opening:
 
 @cache
 def _raw() -> dict[str, Any]:
-    text = resources.files(__package__).joinpath("openings.toml").read_text(encoding="utf-8")
+    data = resources.files("parafill.catalogue").joinpath("openings.toml")
+    text = data.read_text(encoding="utf-8")
     return tomllib.loads(text)
 
 
@@ -135,8 +138,6 @@ def _si(where: str, name: str, value: Any) -> float | None:
         raise InputError(where, value, "must be a number or a string with a unit")
     if isinstance(value, int | float):
         return float(value)
-    from ..io.fields import FIELDS
-    from ..io.units import registry, split_quantity, to_si
 
     if name in FIELDS:
         return to_si(FIELDS[name], value, where)
@@ -145,7 +146,7 @@ def _si(where: str, name: str, value: Any) -> float | None:
     except InputError:  # text, e.g. a canopy type
         return None
     try:
-        q = registry().Quantity(number, unit or "dimensionless")
+        q = units.registry().Quantity(number, unit or "dimensionless")
     except Exception:  # text, e.g. a canopy type
         return None
     target = _OUTPUT_UNITS.get(name)
@@ -253,15 +254,12 @@ def _fill_time_is_prediction(opening: Opening, method: str, result: Any) -> bool
     """False when this method's fill time was derived from the measured fill time: the
     entry's fill constant was (``fill_time_given``) and the method's record says this
     result's fill time comes from n (:attr:`parafill.methods.Method.fill_time_from_n`)."""
-    from ..methods import get
-
     return not (opening.fill_time_given and get(method).fill_time_from_n(result))
 
 
 def _rows(opening: Opening, methods: tuple[str, ...] | None = None
           ) -> list[dict[str, Any]]:
-    from ..methods import REGISTRY, check_names
-    from ..pipeline import predict
+    from .pipeline import predict
 
     names = check_names(methods)
     pred = predict(opening.case(), names, strict=False)
