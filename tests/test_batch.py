@@ -350,7 +350,8 @@ def test_catalogue_rows_filled_on_arrays_equal_their_cases(random_cases):
     """The vectorised catalogue fill gives each typed row the values its Case gets from
     fill_from_catalogue, and unknown types or out-of-range fills keep the Case message."""
     from parafill.catalogue import fill_from_catalogue, type_keys
-    from parafill.many.batch_input import CATALOGUE_KEYS, parse_chunk
+    from parafill.catalogue.fill import CATALOGUE_KEYS
+    from parafill.many.batch_input import parse_chunk
 
     frame = random_cases(40, seed=9).drop(columns=["drag_area_m2", "suspension_line_length_m"])
     keys = list(type_keys())

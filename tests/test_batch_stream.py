@@ -11,13 +11,14 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
+from parafill.case_arrays import CaseArrays
 from parafill.cli import app
 from parafill.cli.batch import _collector_for_a_run
 from parafill.errors import InputError, ParafillError
 from parafill.io import tables
 from parafill.io.case_file import case_from_dict
 from parafill.many.batch import DEFAULT_CHUNK_SIZE
-from parafill.many.batch_input import Chunk, parse_chunk
+from parafill.many.batch_input import parse_chunk
 
 
 def _typed_frame(random_cases) -> pd.DataFrame:
@@ -29,17 +30,20 @@ def _typed_frame(random_cases) -> pd.DataFrame:
     return frame
 
 
-def _same_chunk(a: Chunk, b: Chunk) -> None:
+def _same_chunk(a: CaseArrays, b: CaseArrays) -> None:
     assert dict(a.errors) == dict(b.errors)
     assert a.values.keys() == b.values.keys()
     for path in a.values:
         np.testing.assert_array_equal(a.values[path], b.values[path], err_msg=path)
     for path in a.text:
         assert a.text[path].tolist() == b.text[path].tolist(), path
-        assert a.raw_text[path].tolist() == b.raw_text[path].tolist(), path
-    assert a.from_catalogue.keys() == b.from_catalogue.keys()
-    for path in a.from_catalogue:
-        np.testing.assert_array_equal(a.from_catalogue[path], b.from_catalogue[path])
+    for path in a.given_text:
+        assert a.given_text[path].tolist() == b.given_text[path].tolist(), path
+    assert a.catalogue_supplied.keys() == b.catalogue_supplied.keys()
+    for key in a.catalogue_supplied:
+        np.testing.assert_array_equal(a.catalogue_supplied[key], b.catalogue_supplied[key])
+    for name in ("low_speed_fill_constant", "riser_rated_load", "assumption_note"):
+        np.testing.assert_array_equal(getattr(a.filled, name), getattr(b.filled, name))
 
 
 def test_text_columns_parse_the_same_as_str_or_object(random_cases):
@@ -53,7 +57,7 @@ def test_text_columns_parse_the_same_as_str_or_object(random_cases):
     _same_chunk(chunk, parse_chunk(as_object))
     assert "unknown canopy type" in chunk.errors[3][0]
     assert "unknown canopy type" in chunk.errors[9][0]  # "1" is a name, not a number
-    filled = chunk.from_catalogue["canopy.drag_area"]
+    filled = chunk.catalogue_supplied["drag_area"]
     assert filled.tolist() == [isinstance(t, str) and t not in ("no-such-canopy", "1")
                                for t in _typed_frame(random_cases)["canopy_type"]]
 
@@ -67,7 +71,7 @@ def test_a_text_column_the_reader_typed_as_numbers_is_read_as_text(random_cases)
     for i in range(4):
         with pytest.raises(ParafillError) as exc:
             case_from_dict(chunk.row_dict(i))
-        assert chunk.raw_text["model.added_mass"][i] == str(frame["added_mass"][i])
+        assert chunk.given_text["model.added_mass"][i] == str(frame["added_mass"][i])
         assert chunk.errors[i] == [str(exc.value)]
 
 
@@ -76,7 +80,7 @@ def test_a_required_key_with_no_column_is_every_rows_error(random_cases):
     chunk = parse_chunk(frame)
     for i in range(5):
         assert len(chunk.errors[i]) == 1 and "deployment.velocity" in chunk.errors[i][0]
-    assert not chunk.ok().any()
+    assert not chunk.active.any()
 
 
 def test_a_writer_failure_mid_stream_leaves_the_old_file(tmp_path, monkeypatch, random_cases):

@@ -17,6 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as hs
 
 from parafill.atmosphere import density
+from parafill.catalogue import fill_case
 from parafill.constants import G0, RHO0
 from parafill.errors import InputError
 from parafill.inputs import AddedMass, Canopy, Case, Deployment, ModelOptions, Payload, ReefingStage
@@ -292,7 +293,7 @@ def test_runner_skips_cases_without_fill_constant() -> None:
 def test_catalogue_supplies_fill_constant_and_exponent() -> None:
     case = make_case(n=None, j=2.0).with_changes(**{"canopy.type": "flat-circular",
                                                     "canopy.growth_exponent": None})
-    res = run_drag_area_growth(case)
+    res = run_drag_area_growth(fill_case(case))  # the input edge fills, the solver reads
     assert res is not None
     src = dict(res.sources)
     assert src["fill_constant"] == "catalogue" and src["growth_exponent"] == "catalogue"
@@ -300,7 +301,7 @@ def test_catalogue_supplies_fill_constant_and_exponent() -> None:
     assert res.stages[0].fill_constant > 0.0
     # without a drag area the catalogue's C_D0 pi D0^2/4 is used
     no_area = case.with_changes(**{"canopy.drag_area": None})
-    from_cat = run_drag_area_growth(no_area)
+    from_cat = run_drag_area_growth(fill_case(no_area))
     assert from_cat is not None and dict(from_cat.sources)["drag_area"] == "catalogue"
     from parafill.catalogue import lookup
 

@@ -9,6 +9,7 @@ import pytest
 import parafill
 from parafill import methods as registry
 from parafill.case_arrays import CaseArrays
+from parafill.catalogue import fill_case
 from parafill.many.batch import run_batch
 from parafill.pipeline import predict
 from parafill.solve.trajectory.arrays import drag_area_growth_arrays
@@ -65,10 +66,11 @@ def _case(frame: dict[str, list[object]], i: int) -> parafill.Case:
                   "density_ratio": given("density_ratio"),
                   "ground_altitude": given("ground_altitude_m"),
                   "flight_path_angle": given("flight_path_angle_deg")}
-    return parafill.Case(canopy={k: v for k, v in canopy.items() if v is not None},
-                         payload={"mass": frame["mass_kg"][i]},
-                         deployment={k: v for k, v in deployment.items() if v is not None},
-                         model={"added_mass": frame["added_mass"][i]})
+    return fill_case(parafill.Case(  # filled at the input edge, as the batch's rows
+        canopy={k: v for k, v in canopy.items() if v is not None},
+        payload={"mass": frame["mass_kg"][i]},
+        deployment={k: v for k, v in deployment.items() if v is not None},
+        model={"added_mass": frame["added_mass"][i]}))
 
 
 def test_the_registry_runs_the_compiled_kernel_in_the_batch() -> None:
@@ -126,9 +128,9 @@ def test_the_kernel_finds_the_higher_of_two_close_opening_maxima() -> None:
 def test_the_one_row_arrays_of_a_case_give_its_result() -> None:
     """On the typed C-9: the same keys, the same numbers, the same warnings."""
     case = parafill.example_case("c9")
-    case = parafill.Case(canopy={**case.canopy.model_dump(exclude_none=True),
-                                 "type": "flat-circular"},
-                         payload=case.payload, deployment=case.deployment)
+    case = fill_case(parafill.Case(canopy={**case.canopy.model_dump(exclude_none=True),
+                                           "type": "flat-circular"},
+                                   payload=case.payload, deployment=case.deployment))
     result = registry.run_drag_area_growth(case)
     assert result is not None
     out = drag_area_growth_arrays(CaseArrays.from_case(case))

@@ -17,7 +17,7 @@ pytest.importorskip("ansys.dyna.core")
 from cli_run import run_cli  # noqa: E402
 from dyna_keyfile import KeyFile, number  # noqa: E402
 
-from parafill.catalogue import lookup  # noqa: E402
+from parafill.catalogue import fill_case, lookup  # noqa: E402
 from parafill.errors import InputError  # noqa: E402
 from parafill.examples import example_case  # noqa: E402
 from parafill.interop.dyna import build_model  # noqa: E402
@@ -291,7 +291,7 @@ def written_radius(gores: int) -> float:
 def test_a_typed_case_takes_its_line_length_from_the_catalogue(case) -> None:  # type: ignore[no-untyped-def]
     typed = case.with_changes(**{"canopy.type": "flat-circular",
                                  "canopy.suspension_line_length": None})
-    model = build_model(typed)
+    model = build_model(fill_case(typed))  # filled at the input edge, as read_case does
     ratio = lookup("flat-circular").line_length_ratio  # L_s/D0 = 1.0 (docs/catalogue.md)
     assert model.line_length == pytest.approx(ratio * case.canopy.nominal_diameter)
     assert any("catalogue" in a for a in model.assumptions)

@@ -28,6 +28,7 @@ from hypothesis import strategies as st
 from test_drag_area_growth_opening import B47_F, b47_case
 
 import parafill
+from parafill.catalogue import fill_case
 from parafill.catalogue.risers import LBF_N, riser_material, riser_materials
 from parafill.constants import G0
 from parafill.errors import InputError, SolverError
@@ -213,8 +214,8 @@ def test_without_a_riser_the_lines_are_the_connection_and_the_output_says_so() -
 def test_a_catalogue_material_gives_its_stiffness_and_its_break_check() -> None:
     mat = riser_material("kevlar-cord-2000lb")
     assert mat.rated_load_N == pytest.approx(2000 * 4.4482216152605, rel=1e-15)
-    soft = solve_two_body(snatch_case(3e4, 6.0, 1.0, 20.0, 10.0).with_changes(
-        **{"riser.stiffness": None, "riser.material": "kevlar-cord-2000lb"}))
+    soft = solve_two_body(fill_case(snatch_case(3e4, 6.0, 1.0, 20.0, 10.0).with_changes(
+        **{"riser.stiffness": None, "riser.material": "kevlar-cord-2000lb"})))
     assert soft.riser_stiffness_N == pytest.approx(mat.rated_load_N / 0.0296, rel=1e-12)
     assert soft.passes_elongation_at_break is True
     assert soft.max_strain < 0.036
@@ -224,9 +225,9 @@ def test_a_catalogue_material_gives_its_stiffness_and_its_break_check() -> None:
 
 
 def test_a_riser_strained_past_its_break_is_flagged() -> None:
-    res = solve_two_body(snatch_case(3e4, 6.0, 1.0, 20.0, 10.0).with_changes(
+    res = solve_two_body(fill_case(snatch_case(3e4, 6.0, 1.0, 20.0, 10.0).with_changes(
         **{"riser.stiffness": None, "riser.material": "kevlar-cord-500lb",
-           "deployment.snatch_velocity": 25.0}))
+           "deployment.snatch_velocity": 25.0})))
     assert res.passes_elongation_at_break is False
     assert any("exceeds its elongation at break" in w for w in res.warnings)
     assert any("exceeds the riser's rated load" in w for w in res.warnings)

@@ -30,6 +30,7 @@ from pydantic import (
 
 from .constants import RHO0
 from .errors import InputError
+from .filled import CatalogueValues
 
 AddedMass = Literal["linear", "full", "none"]
 #: What drives the two-body method's canopy drag area: the drag-area-growth law, or the
@@ -642,6 +643,10 @@ class Case(_Frozen):
     uncertainty: dict[str, dict[str, Any]] = Field(default_factory=dict)
     #: Canopy keys whose values were filled from the catalogue (not by the user).
     catalogue_supplied: tuple[str, ...] = ()
+    #: The catalogue's values beyond the canopy keys, filled at the input edge
+    #: (parafill.catalogue.fill.fill_case); None: the case was not filled. Not an input:
+    #: left out of model_dump (a case file never holds it); with_changes keeps it.
+    catalogue: CatalogueValues | None = Field(default=None, exclude=True)
 
     @field_validator("name", mode="before")
     @classmethod
@@ -736,5 +741,8 @@ class Case(_Frozen):
         if changed and data.get("catalogue_supplied"):
             data["catalogue_supplied"] = tuple(k for k in data["catalogue_supplied"]
                                                if k not in changed)
-        return Case(**data)
+        filled = self.catalogue
+        if {"canopy.type", "riser.material"} & {str(p) for p in changes}:
+            filled = None  # filled for another type: the input edge fills it again
+        return Case(**data, catalogue=filled)
 

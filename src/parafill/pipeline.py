@@ -102,19 +102,16 @@ def case_summary(case: Case) -> dict[str, Any]:
 
 
 def _assumption_notes(case: Case, results: dict[str, Any]) -> dict[str, tuple[str, ...]]:
-    """method -> the catalogue's assumption note (parafill.catalogue.assumption_note),
-    for the methods that ran and use an assumed catalogue value: those that could not
-    run without it (their record's ``missing`` on the case with those keys unset)."""
-    if case.canopy.type is None:
+    """method -> the catalogue's assumption note (``case.catalogue.assumption_note``,
+    filled at the input edge), for the methods that ran and use an assumed catalogue
+    value: those that could not run without it (their record's ``missing`` on the case
+    with those keys unset)."""
+    filled = case.catalogue
+    if filled is None or filled.assumption_note is None:
         return {}
-    from .catalogue import assumed_supplied, assumption_note
-
-    keys = assumed_supplied(case)
-    note = assumption_note(case)
-    if not keys or note is None:
-        return {}
-    bare = case.with_changes(**{f"canopy.{k}": None for k in keys})
-    return {name: (note,) for name in results if REGISTRY[name].missing(bare)}
+    bare = case.with_changes(**{f"canopy.{k}": None for k in filled.assumed})
+    return {name: (filled.assumption_note,) for name in results
+            if REGISTRY[name].missing(bare)}
 
 
 def predict(case: Case, methods: Iterable[str] | None = None, strict: bool = False
@@ -124,9 +121,10 @@ def predict(case: Case, methods: Iterable[str] | None = None, strict: bool = Fal
     Every method that can run does; each one that cannot is in ``not_applicable`` (what
     the case lacks) or ``failed`` (the error it raised: a canopy that cannot fill, a
     failed solve). strict: re-raise a method's error instead of recording it.
-    A case naming a ``canopy.type`` gets the keys it left out from the catalogue
-    first (:func:`parafill.catalogue.fill_from_catalogue`, as the case-file reader
-    does), so a Case built in Python runs the same methods as its TOML file.
+    The case is filled from the catalogue first (:func:`parafill.catalogue.fill_case`,
+    as the case-file reader does: the canopy keys a typed case left out, the riser
+    material, the cord assumed for the lines), so a Case built in Python runs the same
+    methods as its TOML file.
 
     methods must be None or a non-empty list of registered names (see
     :func:`parafill.methods.check_names`); anything else raises InputError, as does a
@@ -136,10 +134,9 @@ def predict(case: Case, methods: Iterable[str] | None = None, strict: bool = Fal
         raise InputError("case", type(case).__name__, "must be a parafill.Case (read one "
                          "with parafill.read_case, or build one with parafill.Case(...))")
     names = check_names(methods)
-    if case.canopy.type is not None:
-        from .catalogue import fill_from_catalogue
+    from .catalogue.fill import fill_case
 
-        case = fill_from_catalogue(case)
+    case = fill_case(case)  # the input edge: every catalogue value the methods may need
     if case.drogue is not None:  # the main stage's results, with the whole sequence
         from .staged import run_sequence
 

@@ -93,6 +93,7 @@ def run_sequence(case: Case, methods: Any = None) -> SequenceResult:
     area = float(drogue.drag_area)
     drogue_case = case.model_copy(update={"canopy": drogue_canopy, "drogue": None})
     first = predict(drogue_case, methods)
+    drogue_case = first.case  # filled from the catalogue (predict is the input edge)
     method, peak = _governing(first)
     if method is None:
         raise InputError("drogue", area, "no method gives the drogue's opening "

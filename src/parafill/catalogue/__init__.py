@@ -1,8 +1,9 @@
 """The canopy catalogue: published canopy data by type, each number with its citation.
 
 The data live in ``canopies.toml`` (a data file, not code). :func:`lookup` gives one
-:class:`CanopyType`; :func:`all_types` gives them all; :func:`fill_from_catalogue`
-fills the canopy keys a case left out when it names ``[canopy] type``.
+:class:`CanopyType`; :func:`all_types` gives them all; :func:`fill_case`
+(:mod:`parafill.catalogue.fill`, the input edge) fills the canopy keys a case left out
+when it names ``[canopy] type``, and every other catalogue value a method may need.
 
 Conventions (see ``docs/catalogue.md``): drag coefficients are on the nominal area
 S0 = pi D0^2/4; ``opening_force_coefficient`` is C_x at infinite mass;
@@ -22,8 +23,8 @@ from typing import Any
 from ..errors import InputError
 from ..inputs import Case
 
-__all__ = ["CanopyType", "all_types", "assumed_supplied", "assumption_note",
-           "fill_from_catalogue", "lookup", "sources", "type_keys"]
+__all__ = ["CanopyType", "all_types", "assumed_supplied", "assumption_note", "fill_arrays",
+           "fill_case", "fill_from_catalogue", "lookup", "sources", "type_keys"]
 
 #: Numeric catalogue fields, in display order.
 NUMERIC_FIELDS = (
@@ -185,48 +186,12 @@ def assumed_supplied(case: Case) -> tuple[str, ...]:
 
 def assumption_note(case: Case) -> str | None:
     """The note every result that uses an assumed catalogue value carries (None when
-    the case uses none)."""
-    keys = assumed_supplied(case)
-    if not keys:
-        return None
-    values = ", ".join(f"{k} = {getattr(case.canopy, k):g}" for k in keys)
-    are = "is parafill's assumption, not a published value" if len(keys) == 1 else \
-        "are parafill's assumptions, not published values"
-    return (f"canopy.type {case.canopy.type!r}: {values} {are} "
-            "(none is published for this canopy; parafill canopies "
-            "--json and docs/catalogue.md say what was taken instead): give them in the "
-            "case to replace them")
+    the case uses none; :func:`parafill.catalogue.fill.catalogue_values`)."""
+    return catalogue_values(case).assumption_note
 
 
-def fill_from_catalogue(case: Case) -> Case:
-    """A copy of ``case`` with the canopy keys it left out filled from its type.
+# The input edge's fill (catalogue.fill reads the entries above).
+from .fill import catalogue_values, fill_arrays, fill_case  # noqa: E402
 
-    Fills drag_area (C_D0 pi/4 D0^2), suspension_line_length (L_s/D0 * D0),
-    fill_constant and opening_force_coefficient (where published) and growth_exponent;
-    never a value the user gave, and never effective_porosity (not a catalogue
-    value). The returned case's ``catalogue_supplied`` lists the keys filled.
-    A case without ``canopy.type`` is returned unchanged.
-    """
-    if case.canopy.type is None:
-        return case
-    entry = lookup(case.canopy.type)
-    d0 = case.canopy.nominal_diameter
-    offer: dict[str, float | None] = {
-        "drag_area": entry.drag_area(d0),
-        "suspension_line_length": entry.line_length_ratio * d0,
-        "fill_constant": entry.fill_constant,
-        "opening_force_coefficient": entry.opening_force_coefficient,
-        "growth_exponent": entry.growth_exponent,
-    }
-    missing = {k: v for k, v in offer.items()
-               if v is not None and getattr(case.canopy, k) is None}
-    if not missing:  # already filled (predict() calls this on every typed case)
-        return case
-    data = case.model_dump()
-    supplied = list(case.catalogue_supplied)
-    for key, value in missing.items():
-        data["canopy"][key] = value
-        if key not in supplied:
-            supplied.append(key)
-    data["catalogue_supplied"] = tuple(supplied)
-    return Case(**data)
+#: The former name of :func:`parafill.catalogue.fill.fill_case`.
+fill_from_catalogue = fill_case

@@ -18,7 +18,12 @@ from typing import Any
 from ..errors import InputError
 from ..inputs import nearest
 
-__all__ = ["LBF_N", "RiserMaterial", "riser_material", "riser_materials", "riser_sources"]
+__all__ = ["DEFAULT_LINE_MATERIAL", "LBF_N", "RiserMaterial", "riser_material",
+           "riser_materials", "riser_sources"]
+
+#: The cord assumed for the suspension lines when a case gives no riser stiffness (the
+#: two-body method, docs/two-body.md): MIL-C-5040H type III nylon.
+DEFAULT_LINE_MATERIAL: str = "nylon-cord-type-iii"
 
 #: One pound-force in newtons (exact: 0.45359237 kg x 9.80665 m/s^2).
 LBF_N: float = 4.4482216152605
@@ -34,7 +39,7 @@ class RiserMaterial:
     key: catalogue key ("tubular-nylon-1-inch"); name: display name; rated_load_N [N]
     the rated (minimum breaking) strength; elongation_at_rated_load [-] the strain at
     it; elongation_at_break [-]; note: what the entry assumes; sources: field ->
-    citation text.
+    citation text; rated_load_lbf [lbf]: the rated load as printed.
     """
 
     key: str
@@ -44,6 +49,7 @@ class RiserMaterial:
     elongation_at_break: float
     note: str = ""
     sources: dict[str, str] = field(default_factory=dict)
+    rated_load_lbf: float = 0.0
 
     @property
     def stiffness_N(self) -> float:
@@ -73,7 +79,8 @@ def _materials() -> dict[str, RiserMaterial]:
             rated_load_N=float(data["rated_load_lbf"]) * LBF_N,
             elongation_at_rated_load=float(data["elongation_at_rated_load"]),
             elongation_at_break=float(data["elongation_at_break"]),
-            note=str(data.get("note", "")), sources=cite)
+            note=str(data.get("note", "")), sources=cite,
+            rated_load_lbf=float(data["rated_load_lbf"]))
     return out
 
 

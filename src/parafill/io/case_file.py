@@ -222,13 +222,11 @@ def _as_written(exc: InputError, data: dict[str, Any]) -> InputError:
 
 
 def _apply_catalogue(case: Case) -> Case:
-    """Fill canopy keys left out from the catalogue when ``canopy.type`` is given."""
-    if case.canopy.type is None:
-        return case
-    from .. import catalogue
+    """The input edge: every catalogue value a method may need filled into the case
+    (:func:`parafill.catalogue.fill.fill_case`)."""
+    from ..catalogue.fill import fill_case
 
-    fill = getattr(catalogue, "fill_from_catalogue", None)
-    return case if fill is None else fill(case)
+    return fill_case(case)
 
 
 def case_to_toml(case: Case) -> str:

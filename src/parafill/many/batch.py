@@ -30,7 +30,7 @@ import functools
 import json
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Iterator, Mapping
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -41,8 +41,8 @@ from ..constants import RHO0
 from ..errors import InputError, ParafillError
 from ..io.fields import COLUMNS, resolve
 
-# The parsing and validation of a chunk are in batch_input.
-from .batch_input import Chunk, FloatArray, parse_chunk
+# The parsing, validation and catalogue fill of a chunk are in batch_input.
+from .batch_input import FloatArray, parse_chunk
 
 #: Rows per chunk when every method runs on arrays. Chunks are the unit of work for
 #: progress, worker processes and Dask tasks; a local and a distributed run use the
@@ -126,7 +126,7 @@ def _density_ratio_many(altitude_m: FloatArray) -> FloatArray:
     return (np.asarray(Atmosphere(unique).density, dtype=float) / RHO0)[inverse]
 
 
-def air_density(chunk: Chunk, rows: NDArray[np.intp]) -> FloatArray:
+def air_density(chunk: CaseArrays, rows: NDArray[np.intp]) -> FloatArray:
     """rho [kg/m^3] = sigma * rho0 for ``rows`` (as :attr:`Deployment.density`)."""
     sigma = chunk.values["deployment.density_ratio"][rows].copy()
     from_altitude = np.isnan(sigma)
@@ -140,40 +140,24 @@ def air_density(chunk: Chunk, rows: NDArray[np.intp]) -> FloatArray:
 ArrayRunner = Callable[[CaseArrays], ArrayOutput]
 
 
-def _case_arrays(chunk: Chunk) -> CaseArrays:
-    """The chunk's valid rows as the registry's array-runner input (built once a chunk)."""
-    if chunk.arrays is not None:
-        return cast(CaseArrays, chunk.arrays)
-    n = chunk.n
-    ok = chunk.ok()
-    rows = np.flatnonzero(ok)
-    density = np.full(n, np.nan)
-    density[rows] = air_density(chunk, rows)
-    supplied: dict[str, NDArray[np.bool_]] = {}
-    for path, mask in chunk.from_catalogue.items():  # filled on arrays (batch_input)
-        key = path.split(".", 1)[1]
-        supplied[key] = supplied.get(key, np.zeros(n, dtype=bool)) | mask
-    for i, case in chunk.cases.items():  # rows built as a Case (flagged rows)
-        for key in case.catalogue_supplied:
-            supplied.setdefault(key, np.zeros(n, dtype=bool))[i] = True
-    text = {path: chunk.text[path] for path in ("canopy.type", "model.added_mass",
-                                                "model.fill_time_search",
-                                                "model.fill_constant_convention",
-                                                "model.two_body_inflation", "riser.material")}
-    text["model.pflanz_fill_time"] = np.full(n, "knacke", dtype=object)  # not a column
-    values = {**chunk.values, "model.pflanz_fill_time": np.full(n, np.nan)}
-    arrays = CaseArrays(values, text, density, supplied, np.zeros(n, dtype=bool), ok,
-                        case_of=chunk.case)
-    chunk.arrays = arrays
-    return arrays
+#: Row -> errors of single methods on a valid row ("<method>: <message>").
+MethodErrors = defaultdict[int, list[str]]
 
 
-def _registry_arrays(chunk: Chunk, method: str, runner: ArrayRunner) -> ArrayOutput:
-    """A registered method's array runner on the chunk; its per-row errors go to the
-    chunk as ``"<method>: <message>"`` (its warnings stay in the output)."""
-    output = runner(_case_arrays(chunk))
+def _with_density(chunk: CaseArrays) -> CaseArrays:
+    """The chunk with the air density of its valid rows (looked up once a chunk)."""
+    rows = np.flatnonzero(chunk.active)
+    chunk.density[rows] = air_density(chunk, rows)
+    return chunk
+
+
+def _registry_arrays(chunk: CaseArrays, method: str, runner: ArrayRunner,
+                     method_errors: MethodErrors) -> ArrayOutput:
+    """A registered method's array runner on the chunk; its per-row errors go to
+    ``method_errors`` as ``"<method>: <message>"`` (its warnings stay in the output)."""
+    output = runner(chunk)
     for i, messages in output.errors.items():
-        chunk.method_errors[i].extend(f"{method}: {m}" for m in messages)
+        method_errors[i].extend(f"{method}: {m}" for m in messages)
     return output
 
 
@@ -195,8 +179,8 @@ def _scalar_columns(result: Any) -> dict[str, Any]:
     return out
 
 
-def _rows_one_by_one(chunk: Chunk, method: str, rows: Iterable[int],
-                     output: ArrayOutput) -> None:
+def _rows_one_by_one(chunk: CaseArrays, method: str, rows: Iterable[int],
+                     output: ArrayOutput, method_errors: MethodErrors) -> None:
     """Run the registry's one-case runner of ``method`` on each row's Case; fill
     ``output`` (columns by key, the rows that ran, their warnings)."""
     from ..methods import REGISTRY
@@ -209,7 +193,7 @@ def _rows_one_by_one(chunk: Chunk, method: str, rows: Iterable[int],
         try:
             result = runner(chunk.case(int(i)))
         except ParafillError as exc:
-            chunk.method_errors[int(i)].append(f"{method}: {exc}")
+            method_errors[int(i)].append(f"{method}: {exc}")
             continue
         if result is None:
             continue
@@ -225,54 +209,50 @@ def _rows_one_by_one(chunk: Chunk, method: str, rows: Iterable[int],
     output.warnings.add_texts(warned, messages)
 
 
-def _run_method(chunk: Chunk, method: str) -> ArrayOutput:
+def _run_method(chunk: CaseArrays, method: str, method_errors: MethodErrors) -> ArrayOutput:
     from ..methods import REGISTRY
 
     array_runner = REGISTRY[method].run_array
     if array_runner is not None:
-        output = _registry_arrays(chunk, method, array_runner)
+        output = _registry_arrays(chunk, method, array_runner, method_errors)
         # rows the array runner leaves to the one-case runner (e.g. two_body's reefed rows)
         rest = output.extras.pop(ONE_BY_ONE, None)
         if rest is not None and np.any(rest):
-            _rows_one_by_one(chunk, method, np.flatnonzero(rest), output)
+            _rows_one_by_one(chunk, method, np.flatnonzero(rest), output, method_errors)
         return output
     output = ArrayOutput({}, np.zeros(chunk.n, dtype=bool))
-    _rows_one_by_one(chunk, method, np.flatnonzero(chunk.ok()), output)
+    _rows_one_by_one(chunk, method, np.flatnonzero(chunk.active), output, method_errors)
     return output
 
 
-def _assumed_notes(chunk: Chunk, method: str, ran: NDArray[np.bool_]) -> Notes:
-    """parafill.catalogue.assumption_note on the rows that ran whose canopy type's
-    catalogue values are parafill's assumptions, when ``method`` uses them (it could not
-    run without them), as predict adds it (parafill.pipeline); one Case is built per
-    type and set of assumed keys filled, not per row."""
-    from ..catalogue import assumption_note, lookup
+def _assumed_notes(chunk: CaseArrays, method: str, ran: NDArray[np.bool_]) -> Notes:
+    """The catalogue's assumption note (filled at the input edge,
+    ``chunk.filled.assumption_note``) on the rows that ran whose canopy type's catalogue
+    values are parafill's assumptions, when ``method`` uses them (it could not run
+    without them), as predict adds it (parafill.pipeline); one Case is built per note
+    and set of assumed keys filled, not per row."""
     from ..methods import REGISTRY
 
     notes = Notes(chunk.n)
-    inputs = _case_arrays(chunk)
-    types = inputs.text["canopy.type"]
-    for kind in {t for t in types[ran].tolist() if t is not None}:
-        assumed = lookup(str(kind)).assumed
-        if not assumed:
-            continue
-        of_kind = ran & (types == kind)
-        masks = [inputs.supplied(k) for k in assumed]
-        for combo in {tuple(bool(m[i]) for m in masks) for i in np.flatnonzero(of_kind)}:
-            if not any(combo):
-                continue
-            rows = of_kind & np.logical_and.reduce(
-                [m == c for m, c in zip(masks, combo, strict=True)])
-            case = chunk.case(int(np.flatnonzero(rows)[0]))
-            note = assumption_note(case)
-            keys = [k for k, c in zip(assumed, combo, strict=True) if c]
-            bare = case.with_changes(**{f"canopy.{k}": None for k in keys})
-            if note is not None and REGISTRY[method].missing(bare):
-                notes.warn(rows, note)
+    filled = chunk.filled
+    noted = ran & (filled.assumption_note != None)  # noqa: E711 (elementwise)
+    if not noted.any():
+        return notes
+    groups = pd.factorize(pd.Series(filled.assumption_note[noted], dtype=object)
+                          + "\0" + pd.Series(filled.assumed[noted], dtype=object))[0]
+    index = np.flatnonzero(noted)
+    for g in range(int(groups.max()) + 1):
+        rows = np.zeros(chunk.n, dtype=bool)
+        rows[index[groups == g]] = True
+        first = int(index[groups == g][0])
+        keys = str(filled.assumed[first]).split(",")
+        bare = chunk.case(first).with_changes(**{f"canopy.{k}": None for k in keys})
+        if REGISTRY[method].missing(bare):
+            notes.warn(rows, str(filled.assumption_note[first]))
     return notes
 
 
-def _warnings_column(chunk: Chunk, outputs: list[tuple[str, ArrayOutput]],
+def _warnings_column(chunk: CaseArrays, outputs: list[tuple[str, ArrayOutput]],
                      warning_text: bool = False) -> NDArray[np.object_]:
     """Each row's warnings: per method (in the order run), its own warnings and then its
     registry validity flags (as ``predict`` adds them). As codes
@@ -290,7 +270,7 @@ def _warnings_column(chunk: Chunk, outputs: list[tuple[str, ArrayOutput]],
                          code_prefix=f"{method}.")
         flags = REGISTRY[method].array_flags
         if flags is not None and output.ran.any():
-            notes.extend(flags(_case_arrays(chunk), output, by_name), prefix=f"{method}: ",
+            notes.extend(flags(chunk, output, by_name), prefix=f"{method}: ",
                          rows=output.ran, code_prefix=f"{method}.")
     return notes.texts() if warning_text else notes.codes()
 
@@ -311,7 +291,7 @@ def warning_legend(tables: Iterable[pd.DataFrame]) -> dict[str, str]:
     return legend
 
 
-def _design_columns(chunk: Chunk, results: Mapping[str, Any], methods: tuple[str, ...]
+def _design_columns(chunk: CaseArrays, results: Mapping[str, Any], methods: tuple[str, ...]
                     ) -> dict[str, Any]:
     """design_load.method, design_load.peak_force_N, design_load.design_load_N
     (parafill.design.design_columns: the rule of predict's design load, row by row),
@@ -321,7 +301,7 @@ def _design_columns(chunk: Chunk, results: Mapping[str, Any], methods: tuple[str
     if not any(f"{m}.peak_force_N" in results for m in methods):
         return {}
     columns = design_columns(results, methods, chunk.values["design.safety_factor"])
-    bad = ~chunk.ok()
+    bad = ~chunk.active
     columns["design_load.method"][bad] = None
     for key in ("design_load.peak_force_N", "design_load.design_load_N"):
         columns[key][bad] = np.nan
@@ -341,18 +321,19 @@ def run_chunk(frame: pd.DataFrame, methods: tuple[str, ...], warning_text: bool 
         carried = frame[ERROR_COLUMN].to_numpy(dtype=object)
         given_errors = {int(i): str(carried[i]) for i in np.flatnonzero(pd.notna(carried))}
         frame = frame.drop(columns=ERROR_COLUMN)
-    chunk = parse_chunk(frame, given_errors)
+    chunk = _with_density(parse_chunk(frame, given_errors))
     results: dict[str, Any] = {}
     outputs: list[tuple[str, ArrayOutput]] = []
+    method_errors: MethodErrors = defaultdict(list)
     for method in methods:
-        output = _run_method(chunk, method)
+        output = _run_method(chunk, method, method_errors)
         outputs.append((method, output))
         for key, arr in output.columns.items():
             results[f"{method}.{key}"] = arr
     results.update(_design_columns(chunk, results, methods))
     results[WARNINGS_COLUMN] = _warnings_column(chunk, outputs, warning_text)
     errors = defaultdict(list, {i: list(e) for i, e in chunk.errors.items()})
-    for i, messages in chunk.method_errors.items():
+    for i, messages in method_errors.items():
         errors[i].extend(messages)
     results[ERROR_COLUMN] = _messages(chunk.n, errors)
     added = pd.DataFrame(results, index=frame.index)

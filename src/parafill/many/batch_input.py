@@ -1,14 +1,16 @@
-"""The input side of :mod:`parafill.many.batch`: a chunk of rows read into SI arrays
-and validated, vectorised.
+"""The input side of :mod:`parafill.many.batch`: a chunk of rows read into SI arrays,
+validated and filled from the catalogue, vectorised.
 
 :func:`parse_chunk` reads a frame's columns (the case keys' flat names of
 :mod:`parafill.io.fields`; SI numbers or unit strings, NaN/None = not given) into
-a :class:`Chunk`. The valid ranges, required keys, text choices and defaults are
-read from the pydantic field metadata of :mod:`parafill.inputs`
-(:func:`field_bounds`, :func:`text_choices`, :func:`text_default`) and checked
-with numpy masks (:func:`out_of_range`); only the rows a mask flags, and rows
-naming a catalogue canopy type, are built as :class:`~parafill.inputs.Case`
-objects, to get the exact message (or the catalogue's values).
+a :class:`~parafill.case_arrays.CaseArrays` with its rows' input errors. The valid
+ranges, required keys, text choices and defaults are read from the pydantic field
+metadata of :mod:`parafill.inputs` (:func:`field_bounds`, :func:`text_choices`,
+:func:`text_default`) and checked with numpy masks (:func:`out_of_range`); the
+catalogue fills the valid rows column-wise (:func:`parafill.catalogue.fill.fill_arrays`);
+only the rows a mask flags, and rows naming an unknown canopy type or whose filled
+values are out of range, are built as :class:`~parafill.inputs.Case` objects, to get
+the exact message (or the values their Case gets).
 """
 
 from __future__ import annotations
@@ -17,13 +19,13 @@ import datetime as _dt
 import functools
 from collections import defaultdict
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 from typing import Any, Literal, get_args, get_origin
 
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
+from ..case_arrays import CaseArrays
 from ..errors import InputError, ParafillError
 from ..inputs import Case
 from ..io.fields import COLUMNS, FIELDS, TEXT_FIELDS, FieldSpec
@@ -80,70 +82,26 @@ def out_of_range(path: str, values: FloatArray) -> NDArray[np.bool_]:
     return bad
 
 
-# ----------------------------------------------------------------------------- parsed chunk
-@dataclass
-class Chunk:
-    """One chunk of rows in SI: numeric keys as float arrays (NaN = not given),
-    text keys as object arrays (None = not given), and a message per row."""
+# ----------------------------------------------------------------------------- row cases
+def _row_case(arrays: CaseArrays, cases: dict[int, Case], i: int) -> Case:
+    """The validated Case of row ``i`` (built once, from :meth:`CaseArrays.row_dict`,
+    and filled from the catalogue as a case file is); raises ParafillError."""
+    if i not in cases:
+        from ..io.case_file import case_from_dict
 
-    n: int
-    values: dict[str, FloatArray]
-    text: dict[str, NDArray[np.object_]]
-    raw_text: dict[str, NDArray[np.object_]]
-    #: Input errors: a row with one is not run at all.
-    errors: defaultdict[int, list[str]] = field(default_factory=lambda: defaultdict(list))
-    #: Errors of single methods on a valid row ("<method>: <message>").
-    method_errors: defaultdict[int, list[str]] = field(
-        default_factory=lambda: defaultdict(list))
-    cases: dict[int, Case] = field(default_factory=dict)
-    #: Per key, the rows whose value the catalogue supplied (left out of row_dict, so a
-    #: row's Case is filled, and says so, as a case file naming the type would be).
-    from_catalogue: dict[str, NDArray[np.bool_]] = field(default_factory=dict)
-    #: The valid rows as the registry's array-runner input (a parafill.case_arrays
-    #: CaseArrays), built once by many.batch._case_arrays and read by every array method.
-    arrays: Any = None
+        cases[i] = case_from_dict(arrays.row_dict(i))
+    return cases[i]
 
-    def ok(self) -> NDArray[np.bool_]:
-        """Rows with valid inputs."""
-        ok = np.ones(self.n, dtype=bool)
-        ok[[i for i, e in self.errors.items() if e]] = False
-        return ok
 
-    def given(self, path: str) -> NDArray[np.bool_]:
-        return ~np.isnan(self.values[path])
-
-    def row_dict(self, i: int) -> dict[str, Any]:
-        """Row ``i`` as a nested case dict (what a case file would hold)."""
-        out: dict[str, Any] = {s: {} for s in ("canopy", "payload", "deployment", "model",
-                                                "three_stage")}
-        for path, arr in self.values.items():
-            supplied = self.from_catalogue.get(path)
-            if not np.isnan(arr[i]) and not (supplied is not None and supplied[i]):
-                section, key = path.split(".")
-                out.setdefault(section, {})[key] = float(arr[i])  # riser, design: if given
-        for path, texts in self.raw_text.items():
-            if texts[i] is not None:
-                if "." in path:
-                    section, key = path.split(".")
-                    out.setdefault(section, {})[key] = texts[i]
-                else:
-                    out[path] = texts[i]
-        return out
-
-    def case(self, i: int) -> Case:
-        """The validated Case of row ``i`` (built once); raises ParafillError."""
-        if i not in self.cases:
-            from ..io.case_file import case_from_dict
-
-            self.cases[i] = case_from_dict(self.row_dict(i))
-        return self.cases[i]
-
-    def store_case_values(self, i: int, case: Case) -> None:
-        """Write the case's values (e.g. filled from the catalogue) back into row ``i``."""
-        for path, arr in self.values.items():
-            section, key = path.split(".")
-            value = getattr(getattr(case, section), key)
-            arr[i] = np.nan if value is None else float(value)
+def _store_case_values(arrays: CaseArrays, i: int, case: Case) -> None:
+    """Write the case's values (e.g. filled from the catalogue) back into row ``i``, and
+    mark the canopy keys the catalogue filled."""
+    for path in NUMERIC_PATHS:
+        section, key = path.split(".")
+        value = getattr(getattr(case, section), key)
+        arrays.values[path][i] = np.nan if value is None else float(value)
+    for key in case.catalogue_supplied:
+        arrays.catalogue_supplied.setdefault(key, np.zeros(arrays.n, dtype=bool))[i] = True
 
 
 def _parse_numeric(column: pd.Series, spec: FieldSpec,
@@ -225,46 +183,63 @@ def _parse_text(column: pd.Series | None, n: int) -> tuple[NDArray[np.object_],
     return out, present
 
 
-def parse_chunk(frame: pd.DataFrame, row_errors: Mapping[int, str] | None = None) -> Chunk:
-    """Read a chunk's columns into SI arrays and validate every row. ``row_errors``:
-    messages for rows (by position) known to be bad already (malformed in the file);
-    those rows are not validated further."""
+def parse_chunk(frame: pd.DataFrame, row_errors: Mapping[int, str] | None = None
+                ) -> CaseArrays:
+    """Read a chunk's columns into SI arrays, validate every row and fill it from the
+    catalogue (:func:`parafill.catalogue.fill.fill_arrays`): the chunk as
+    :class:`~parafill.case_arrays.CaseArrays`, its input errors in ``errors`` (a row
+    with one is not ``active``), each row's Case by :meth:`CaseArrays.case`, its air
+    density left to the caller (NaN). ``row_errors``: messages for rows (by position)
+    known to be bad already (malformed in the file); those rows are not validated
+    further."""
     n = len(frame)
     by_path = {COLUMNS[c]: c for c in frame.columns}
-    chunk = Chunk(n, {}, {}, {})
+    errors: defaultdict[int, list[str]] = defaultdict(list)
     for i, message in (row_errors or {}).items():
-        chunk.errors[i].append(message)
+        errors[i].append(message)
+    values: dict[str, FloatArray] = {}
     for path in NUMERIC_PATHS:
         col = by_path.get(path)
-        chunk.values[path] = (np.full(n, np.nan) if col is None
-                              else _parse_numeric(frame[col], FIELDS[path], chunk.errors))
+        values[path] = (np.full(n, np.nan) if col is None
+                        else _parse_numeric(frame[col], FIELDS[path], errors))
     given: dict[str, NDArray[np.bool_]] = {}
+    text: dict[str, NDArray[np.object_]] = {}
+    raw_text: dict[str, NDArray[np.object_]] = {}
     for path in TEXT_FIELDS:
         col = by_path.get(path)
         raw, given[path] = _parse_text(None if col is None else frame[col], n)
-        chunk.raw_text[path] = raw
+        raw_text[path] = raw
         default = text_default(path)
-        chunk.text[path] = (np.where(given[path], raw, default) if col is not None
-                            else np.full(n, default, dtype=object))
-    _validate(chunk, {path for path in NUMERIC_PATHS if path in by_path}, given)
-    return chunk
+        text[path] = (np.where(given[path], raw, default) if col is not None
+                      else np.full(n, default, dtype=object))
+    text["model.pflanz_fill_time"] = np.full(n, "knacke", dtype=object)  # not a column
+    values["model.pflanz_fill_time"] = np.full(n, np.nan)
+    arrays = CaseArrays(values, text, np.full(n, np.nan), {}, np.zeros(n, dtype=bool),
+                        np.ones(n, dtype=bool), errors=errors, given_text=raw_text)
+    cases: dict[int, Case] = {}
+    arrays.case_of = functools.partial(_row_case, arrays, cases)
+    _validate(arrays, {path for path in NUMERIC_PATHS if path in by_path}, given)
+    arrays.active = ~arrays.error_rows()
+    return arrays
 
 
-def _flag_rows(chunk: Chunk, columns: set[str],
+def _flag_rows(chunk: CaseArrays, columns: set[str],
                text_given: Mapping[str, NDArray[np.bool_]]) -> NDArray[np.bool_]:
     """Rows a vectorised check finds invalid (ranges, one density, text choices).
     ``columns``: the numeric keys the frame has a column for (the others are not given
     on any row: bad only if required); ``text_given``: per text key, the rows that give
     it (the others hold the key's default)."""
-    flagged = ~chunk.ok()
+    flagged = chunk.error_rows()
     for path in NUMERIC_PATHS:
         if path in columns:
             flagged |= out_of_range(path, chunk.values[path])
         elif field_bounds(path)[1]:  # required, and no column for it
             flagged[:] = True
     # Deployment: exactly one of density_ratio and altitude (inputs.Deployment._one_density)
-    flagged |= chunk.given("deployment.density_ratio") == chunk.given("deployment.altitude")
-    for path, arr in chunk.text.items():
+    flagged |= (~np.isnan(chunk.values["deployment.density_ratio"])
+                == ~np.isnan(chunk.values["deployment.altitude"]))
+    for path in TEXT_FIELDS:
+        arr = chunk.text[path]
         choices = text_choices(path)
         given = text_given[path]
         default = text_default(path)
@@ -278,79 +253,40 @@ def _flag_rows(chunk: Chunk, columns: set[str],
     return flagged
 
 
-def _validate(chunk: Chunk, columns: set[str] | None = None,
+def _validate(chunk: CaseArrays, columns: set[str] | None = None,
               text_given: Mapping[str, NDArray[np.bool_]] | None = None) -> None:
-    """Flag rows by masks; fill the catalogue's values into rows naming a known canopy
-    type (vectorised, :func:`_fill_from_catalogue`); build Cases only for flagged rows
-    and rows whose type is unknown or whose filled values are out of range (for the
-    exact message). ``columns``, ``text_given``: as :func:`_flag_rows` (default: from
-    the chunk's values)."""
+    """Flag rows by masks; fill the catalogue's values into the rows no mask flags
+    (vectorised, :func:`parafill.catalogue.fill.fill_arrays`); build Cases only for
+    flagged rows and rows whose type is unknown or whose filled values are out of range
+    (for the exact message, or the values their Case gets). ``columns``, ``text_given``:
+    as :func:`_flag_rows` (default: from the chunk's values)."""
+    from ..catalogue.fill import fill_arrays, known_types
+
     if columns is None:
-        columns = {p for p in NUMERIC_PATHS if chunk.given(p).any()}
+        columns = {p for p in NUMERIC_PATHS if (~np.isnan(chunk.values[p])).any()}
     if text_given is None:
-        text_given = {p: ~_is_none(raw) for p, raw in chunk.raw_text.items()}
+        text_given = {p: ~_is_none(raw) for p, raw in chunk.given_text.items()}
     flagged = _flag_rows(chunk, columns, text_given)
     # a row giving C_D0 goes through its Case, which derives the drag area
-    coefficient = chunk.given("canopy.drag_coefficient")
+    coefficient = ~np.isnan(chunk.values["canopy.drag_coefficient"])
     flagged |= coefficient
-    types = chunk.raw_text["canopy.type"]
     typed = text_given["canopy.type"]
-    if typed.any():
-        from ..catalogue import type_keys
-
-        codes, names = pd.factorize(types)  # one hash pass; None is code -1
-        known = typed & np.append(np.isin(np.asarray(names, dtype=object),
-                                          list(type_keys())), False)[codes]
-        filled = known & ~flagged & chunk.ok()
-        _fill_from_catalogue(chunk, filled, codes, names)
-        for path in chunk.from_catalogue:  # a filled value outside its range: the Case
-            flagged |= filled & out_of_range(path, chunk.values[path])  # says so
-        flagged |= typed & ~known
-    for i in np.flatnonzero(flagged & chunk.ok()):
+    known = typed & known_types(chunk.given_text["canopy.type"])
+    filled = ~flagged & ~chunk.error_rows()
+    fill_arrays(chunk, filled)
+    for key in chunk.catalogue_supplied:  # a filled value outside its range: the Case
+        flagged |= filled & known & out_of_range(f"canopy.{key}",  # says so
+                                                 chunk.values[f"canopy.{key}"])
+    flagged |= typed & ~known
+    rebuilt = np.zeros(chunk.n, dtype=bool)
+    for i in np.flatnonzero(flagged & ~chunk.error_rows()):
         try:
             case = chunk.case(int(i))
         except ParafillError as exc:
             chunk.errors[int(i)].append(str(exc))
             continue
         if typed[i] or coefficient[i]:
-            chunk.store_case_values(int(i), case)
-
-
-#: Canopy keys the catalogue fills where a row leaves them out, as
-#: parafill.catalogue.fill_from_catalogue (never effective_porosity).
-CATALOGUE_KEYS = ("drag_area", "suspension_line_length", "fill_constant",
-                  "opening_force_coefficient", "growth_exponent")
-
-
-def _fill_from_catalogue(chunk: Chunk, rows: NDArray[np.bool_], codes: NDArray[np.intp],
-                         names: Any) -> None:
-    """parafill.catalogue.fill_from_catalogue on whole arrays: for the ``rows`` naming a
-    catalogue type, each key of CATALOGUE_KEYS the row left out gets the entry's value
-    (drag area C_D0 pi/4 D0^2 by CanopyType.drag_area, line length ratio x D0, the
-    published constants; a constant the entry lacks stays not given). ``codes``,
-    ``names``: the rows' types factorised (:func:`pandas.factorize`)."""
-    from ..catalogue import lookup
-
-    if not rows.any():
-        return
-    d0 = chunk.values["canopy.nominal_diameter"]
-    for code in np.unique(codes[rows]).tolist():
-        entry = lookup(str(names[code]))
-        at = np.flatnonzero(rows & (codes == code))
-        offer: dict[str, Any] = {
-            "drag_area": entry.drag_area(d0[at]),  # type: ignore[arg-type]
-            "suspension_line_length": entry.line_length_ratio * d0[at],
-            "fill_constant": entry.fill_constant,
-            "opening_force_coefficient": entry.opening_force_coefficient,
-            "growth_exponent": entry.growth_exponent,
-        }
-        for name in CATALOGUE_KEYS:
-            value = offer[name]
-            if value is None:
-                continue
-            path = f"canopy.{name}"
-            column = chunk.values[path]
-            missing = at[np.isnan(column[at])]
-            column[missing] = np.broadcast_to(value, at.shape)[np.isnan(column[at])]
-            mask = chunk.from_catalogue.setdefault(path, np.zeros(chunk.n, dtype=bool))
-            mask[missing] = True
+            _store_case_values(chunk, int(i), case)
+        rebuilt[i] = True
+    if rebuilt.any():
+        fill_arrays(chunk, rebuilt)

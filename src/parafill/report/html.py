@@ -65,15 +65,6 @@ INPUT_DIGITS = 10
 DERIVED_DIGITS = 6
 _DERIVED = ("air density used", "density ratio used")
 
-#: Catalogue field each catalogue-supplied case key comes from.
-_CATALOGUE_FIELD: dict[str, str] = {
-    "drag_area": "drag_coefficient",
-    "suspension_line_length": "line_length_ratio",
-    "fill_constant": "fill_constant",
-    "opening_force_coefficient": "opening_force_coefficient",
-    "growth_exponent": "growth_exponent",
-}
-
 _CSS = """
 :root{--ink:#111;--rule:#b8b8b8;--soft:#f3f4f6;--warn:#8a5200;--ok:#1f6f3f}
 *{box-sizing:border-box}
@@ -198,33 +189,24 @@ def _inputs_html(sec: ReportSection) -> str:
 
 
 def _catalogue_html(pred: Prediction) -> tuple[str, list[str]]:
-    """The catalogue-supplied keys with their values and citations; the citations."""
+    """The catalogue-supplied keys with their values and citations (as filled at the
+    input edge, ``case.catalogue.filled``); the citations."""
     case = pred.case
-    if not case.catalogue_supplied or case.canopy.type is None:
+    filled = case.catalogue
+    if not case.catalogue_supplied or filled is None or filled.canopy_type is None:
         return "", []
-    from ..catalogue import lookup
-
-    entry = lookup(case.canopy.type)
     rows: list[str] = []
     cites: list[str] = []
-    for key in case.catalogue_supplied:
-        field = _CATALOGUE_FIELD.get(key, key)
-        used = [entry.sources.get(field, "")]
-        value = getattr(case.canopy, key, None)
-        how = ""
-        if key == "drag_area":
-            used.insert(0, entry.sources.get("drag_coefficient_range", ""))
-            how = f"C_D0 = {entry.drag_coefficient:g} \u00d7 \u03c0/4 D0\u00b2"
-        elif key == "suspension_line_length":
-            how = f"L_s/D0 = {entry.line_length_ratio:g} \u00d7 D0"
-        used = [c for c in used if c]
+    for item in filled.filled:
+        value = getattr(case.canopy, item.key, None)
+        used = list(item.sources)
         cite = "<br>".join(escape(c) for c in used)
-        rows.append(f"<tr><th scope=\"row\">canopy.{escape(key)}</th>"
-                    f'<td class="num">{number(value, INPUT_DIGITS)}</td><td>{escape(how)}</td>'
-                    f"<td>{cite}</td></tr>")
+        rows.append(f"<tr><th scope=\"row\">canopy.{escape(item.key)}</th>"
+                    f'<td class="num">{number(value, INPUT_DIGITS)}</td>'
+                    f"<td>{escape(item.how)}</td><td>{cite}</td></tr>")
         cites.extend(c for c in used if c not in cites)
     table = (f'<table class="catalogue"><caption>From the catalogue: '
-             f"{escape(entry.name)} ({escape(entry.key)})</caption>"
+             f"{escape(filled.canopy_name or '')} ({escape(filled.canopy_type)})</caption>"
              '<tr><th scope="col">key</th><th scope="col">SI value</th>'
              '<th scope="col">how</th><th scope="col">source</th></tr>'
              + "".join(rows) + "</table>")

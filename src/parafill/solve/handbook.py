@@ -79,18 +79,10 @@ class KnackeFill:
 
 
 def _low_speed_constants(inputs: CaseArrays) -> FloatArray:
-    """The catalogue's low-speed n per row, where the fill constant itself came from the
-    catalogue (NaN elsewhere)."""
-    from ..catalogue import lookup
-
-    out = np.full(inputs.n, np.nan)
-    types = inputs.text["canopy.type"]
+    """The catalogue's low-speed n per row (filled at the input edge), where the fill
+    constant itself came from the catalogue (NaN elsewhere)."""
     from_catalogue = inputs.active & inputs.supplied("fill_constant")
-    for key in {t for t in types[from_catalogue].tolist() if t is not None}:
-        low = lookup(str(key)).low_speed_fill_constant
-        if low is not None:
-            out[from_catalogue & (types == key)] = low
-    return out
+    return np.where(from_catalogue, inputs.filled.low_speed_fill_constant, np.nan)
 
 
 def _low_speed_note() -> str:

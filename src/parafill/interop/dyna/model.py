@@ -154,11 +154,10 @@ def ambient_pressure(case: Case) -> float:
 def build_model(case: Case, mesh: str = "coarse", folded: bool = True,
                 end_time: float | None = None, gores: int | None = None,
                 vent_diameter: float | None = None, fabric_key: str = DEFAULT_FABRIC) -> DynaModel:
-    """The FSI model of ``case``; InputError for what the deck cannot be built from."""
-    from ...catalogue import fill_from_catalogue
+    """The FSI model of ``case`` (filled from the catalogue at the input edge, as
+    parafill.read_case does); InputError for what the deck cannot be built from."""
     from ...solve.mass_balance import solve_mass_balance
 
-    case = fill_from_catalogue(case)  # a typed case's left-out keys, as predict() does
     if mesh not in MESHES:
         raise InputError("--mesh", mesh, "must be one of " + ", ".join(MESHES)
                          + nearest(mesh, MESHES))
@@ -184,12 +183,15 @@ def build_model(case: Case, mesh: str = "coarse", folded: bool = True,
                          f"{seed.fill_time_s:.4g} s (and at most 100 times it)")
     ratio = DEFAULT_PROJECTED_RATIO
     if can.type is not None:
-        from ...catalogue import lookup
-
         if can.type != "flat-circular":
             raise InputError("canopy.type", can.type, "the FSI deck models a flat circular "
                              "canopy only (type 'flat-circular', or no type)")
-        ratio = lookup(can.type).projected_diameter_ratio or ratio
+        filled = case.catalogue  # the type's values, filled at the input edge
+        if filled is None or filled.canopy_type != can.type:
+            raise InputError("canopy.type", can.type, "the case was not filled from the "
+                             "catalogue: read it with parafill.read_case, or fill it with "
+                             "parafill.catalogue.fill_case")
+        ratio = filled.projected_diameter_ratio or ratio
     h_a = d0 / MESHES[mesh]
     h_c = CANOPY_TO_ALE * h_a
     mouth = MOUTH_ALE_ELEMENTS * h_a

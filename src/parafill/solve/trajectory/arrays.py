@@ -3,9 +3,10 @@
 It reads a :class:`parafill.case_arrays.CaseArrays` (the batch's validated rows, or a
 case's one-row arrays), completes each row as
 :meth:`parafill.solve.trajectory.setup.TrajectoryProblem.from_case` does (the
-catalogue's values for the canopy type where the row leaves a key out; j = 1, C_k = 1
-and t_k = t_f assumed otherwise), runs :func:`.many.drag_area_growth_many` (the
-compiled kernel, or the one-case solver row by row without numba) and returns an
+catalogue's values for the canopy type, filled at the input edge, where the row leaves
+a key out; j = 1, C_k = 1 and t_k = t_f assumed otherwise), runs
+:func:`.many.drag_area_growth_many` (the compiled kernel, or the one-case solver row by
+row without numba) and returns an
 :class:`parafill.case_arrays.ArrayOutput` with the keys of
 ``DragAreaGrowthResult.to_dict()`` and the one-case warnings rebuilt from the scalar
 results (same text).
@@ -38,17 +39,9 @@ GROUND_KEYS: tuple[str, ...] = tuple(k for k in FLAG_KEYS if k != "steady")
 
 
 def _catalogue_value(inputs: CaseArrays, name: str) -> FloatArray:
-    """canopy.<name> of each row, else its type's catalogue value (NaN: neither)."""
-    from ...catalogue import lookup
-
-    out = np.array(inputs.values[f"canopy.{name}"], dtype=float)
-    types = inputs.text["canopy.type"]
-    missing = inputs.active & np.isnan(out)
-    for key in {t for t in types[missing].tolist() if t is not None}:
-        found = getattr(lookup(str(key)), name, None)
-        if found is not None:
-            out[missing & (types == key)] = float(found)
-    return out
+    """canopy.<name> of each row, as given or filled from the catalogue at the input edge
+    (NaN: neither)."""
+    return np.array(inputs.values[f"canopy.{name}"], dtype=float)
 
 
 def _setup_notes(inputs: CaseArrays, rows: BoolArray, j: FloatArray, ck: FloatArray,
@@ -154,15 +147,7 @@ def prepare(inputs: CaseArrays, st: TrajectorySettings, keys: tuple[str, ...],
     reefed row gets ``reefed_error`` (None: no error)."""
     v = inputs.values
     n = inputs.n
-    cds = v["canopy.drag_area"].copy()
-    types = inputs.text["canopy.type"]
-    no_area = inputs.active & np.isnan(cds)
-    if no_area.any():
-        from ...catalogue import lookup
-
-        for key in {t for t in types[no_area].tolist() if t is not None}:
-            at = no_area & (types == key)
-            cds[at] = np.asarray(lookup(str(key)).drag_area(v["canopy.nominal_diameter"][at]))
+    cds = _catalogue_value(inputs, "drag_area")
     n_full = _catalogue_value(inputs, "fill_constant")
     rows = inputs.active & ~np.isnan(cds) & ~np.isnan(n_full) & ~inputs.reefed
     columns = nan_columns(n, keys)

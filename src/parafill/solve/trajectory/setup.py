@@ -14,7 +14,7 @@ with its source recorded; reefed stages with D_i = D0 ((C_D S)_i/(C_D S)_full)^(
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal
 
 from ...constants import G0
 from ...errors import InputError
@@ -113,57 +113,37 @@ class TrajectoryProblem:
 # ---------------------------------------------------------------- case -> problem
 
 
-def _catalogue_entry(case: Case) -> Any:
-    """The catalogue's entry for ``canopy.type`` (None without a type)."""
-    if case.canopy.type is None:
-        return None
-    from ...catalogue import lookup  # raises InputError for an unknown type
-
-    return lookup(case.canopy.type)
-
-
-def _resolve(case: Case, entry: Any, name: str) -> tuple[float | None, str]:
-    """(value, source) of a canopy key: the case, else the catalogue."""
+def _resolve(case: Case, name: str) -> tuple[float | None, str]:
+    """(value, source) of a canopy key of the case (filled from the catalogue at the
+    input edge where the case names a type: the source then says "catalogue")."""
     value = getattr(case.canopy, name)
-    if value is not None:
-        return float(value), ("catalogue" if name in case.catalogue_supplied else "case")
-    found = getattr(entry, name, None) if entry is not None else None
-    return (float(found), "catalogue") if found is not None else (None, "missing")
-
-
-def _full_drag_area(case: Case, entry: Any) -> tuple[float | None, str]:
-    """(C_D S)_full: the case's, else C_D0 pi D0^2/4 from the catalogue."""
-    if case.canopy.drag_area is not None:
-        supplied = "drag_area" in case.catalogue_supplied
-        return float(case.canopy.drag_area), "catalogue" if supplied else "case"
-    if entry is not None:
-        return float(entry.drag_area(case.canopy.nominal_diameter)), "catalogue"
-    return None, "missing"
+    if value is None:
+        return None, "missing"
+    return float(value), ("catalogue" if name in case.catalogue_supplied else "case")
 
 
 def _problem_from_case(case: Case, st: TrajectorySettings) -> TrajectoryProblem | None:
-    entry = _catalogue_entry(case)
-    full, full_src = _full_drag_area(case, entry)
-    n_full, n_src = _resolve(case, entry, "fill_constant")
+    full, full_src = _resolve(case, "drag_area")
+    n_full, n_src = _resolve(case, "fill_constant")
     if full is None or n_full is None:
         return None
     sources = [("drag_area", full_src), ("fill_constant", n_src)]
     notes: list[str] = []
-    j, j_src = _resolve(case, entry, "growth_exponent")
+    j, j_src = _resolve(case, "growth_exponent")
     if j is None:
         j, j_src = DEFAULT_GROWTH_EXPONENT, "assumed"
         notes.append(f"no growth exponent in the case or the catalogue: j = {j:g} assumed "
                      "(linear drag-area growth, as the seed paper's Eq 19)")
-    ck, ck_src = _resolve(case, entry, "overinflation")
+    ck, ck_src = _resolve(case, "overinflation")
     if ck is None:
         ck, ck_src = 1.0, "assumed"
-        cx, _ = _resolve(case, entry, "opening_force_coefficient")
+        cx, _ = _resolve(case, "opening_force_coefficient")
         hint = (f"; the opening-force coefficient C_x = {cx:g} is what C_k would be to "
                 "match it in the infinite-mass limit") if cx is not None else ""
         notes.append("no overinflation factor in the case or the catalogue: C_k = 1 "
                      f"assumed (the drag area does not overshoot){hint}")
     sources += [("growth_exponent", j_src), ("overinflation", ck_src)]
-    relax, relax_src = _resolve(case, entry, "overinflation_relaxation")
+    relax, relax_src = _resolve(case, "overinflation_relaxation")
     if relax is None:
         relax, relax_src = st.ramp_down_fraction, "assumed"
         if ck > 1.0:

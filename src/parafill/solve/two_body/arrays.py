@@ -20,13 +20,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...case_arrays import ONE_BY_ONE, ArrayOutput, CaseArrays, FloatArray
-from ...catalogue.risers import LBF_N, riser_material
 from ...errors import InputError
 from ...models import two_body as tb
 from ..trajectory.arrays import prepare
 from ..trajectory.many import FORMS
 from .many import two_body_many
-from .setup import DEFAULT_LINE_MATERIAL, MIN_LINES, TwoBodySettings
+from .setup import MIN_LINES, NOT_FILLED, PLACEHOLDER_CORD, TwoBodySettings, line_cord_note
 
 #: The result's scalar JSON keys (TwoBodyResult.to_dict without the histories).
 JSON_KEYS: tuple[str, ...] = (
@@ -75,28 +74,33 @@ def _riser(inputs: CaseArrays, idx: NDArray[np.intp], velocity: FloatArray,
     errors: list[str | None] = [None] * m
     material = _text(inputs, "riser.material")[idx]
     todo = np.isnan(ea)
-    for key in {x for x in material[todo].tolist() if x is not None}:
-        here = todo & (material == key)
-        todo &= ~here
-        try:
-            mat = riser_material(str(key))
-        except InputError as exc:
-            for k in np.flatnonzero(here).tolist():
-                errors[k] = str(exc)
-            continue
-        ea[here], elong[here], rated[here] = (mat.stiffness_N, mat.elongation_at_break,
-                                              mat.rated_load_N)
+    named = todo & np.array([x is not None for x in material.tolist()], dtype=bool)
+    todo &= ~named
+    filled = inputs.filled  # the named materials, filled at the input edge
+    f_ea = filled.riser_stiffness[idx]
+    known = named & ~np.isnan(f_ea)
+    ea[known], elong[known], rated[known] = (f_ea[known],
+                                             filled.riser_elongation_at_break[idx][known],
+                                             filled.riser_rated_load[idx][known])
+    why = filled.riser_material_error[idx]
+    for k in np.flatnonzero(named & ~known).tolist():
+        errors[k] = str(InputError("riser.material", material[k],
+                                   why[k] or "unknown riser material"))
     r_load, r_elong = v["riser.rated_load"][idx], v["riser.elongation_at_rated_load"][idx]
     given = todo & ~np.isnan(r_load) & ~np.isnan(r_elong)
     ea[given] = r_load[given] / r_elong[given]
     rated[given] = r_load[given]
     cords = todo & ~given
-    cord = riser_material(DEFAULT_LINE_MATERIAL)
+    cord = filled.line_cord
+    if cord is None:  # arrays not filled at the input edge: nothing to assume the lines by
+        if cords.any():
+            raise InputError("riser", None, NOT_FILLED)
+        cord = PLACEHOLDER_CORD
     load = 0.5 * density * velocity**2 * cds
-    count = np.maximum(MIN_LINES, np.ceil(load / cord.rated_load_N))
-    ea[cords] = (count * cord.stiffness_N)[cords]
+    count = np.maximum(MIN_LINES, np.ceil(load / cord.rated_load))
+    ea[cords] = (count * cord.stiffness)[cords]
     elong[cords] = cord.elongation_at_break
-    rated[cords] = (count * cord.rated_load_N)[cords]
+    rated[cords] = (count * cord.rated_load)[cords]
     return {"length": length, "ea": ea, "elongation": elong, "rated": rated,
             "from_lines": from_lines, "from_d0": from_d0, "cords": cords, "count": count,
             "load": load, "errors": errors, "cord": cord}
@@ -153,13 +157,8 @@ def _run(inputs: CaseArrays, idx: NDArray[np.intp], arrays: dict[str, Any],
     out.warn(rows(r["from_d0"]), "no riser.length and no suspension_line_length: L = D0 = "
              "{:.4g} m assumed (L_s/D0 = 1, the design default of docs/catalogue.md)",
              spread(r["length"]))
-    out.warn(rows(r["cords"]), (
-        "no riser stiffness: the connection is the suspension lines, assumed {:g} cords "
-        f"of {cord.name} ({cord.rated_load_N / LBF_N:g} lbf at "
-        f"{100 * cord.elongation_at_rated_load:g} %) in parallel, the fewest whose rated "
-        "strengths carry q (C_D S) = {:.4g} N (parafill's assumption): EA = {:.4g} N; "
-        "give [riser] for a real one"), spread(r["count"]), spread(r["load"]),
-        spread(r["count"] * cord.stiffness_N))
+    out.warn(rows(r["cords"]), line_cord_note(cord), spread(r["count"]), spread(r["load"]),
+             spread(r["count"] * cord.stiffness))
     out.warn(rows(no_zeta), (
         "no riser.damping_ratio: 0 assumed (the undamped snatch model of AFFDL-TR-78-151 "
         "p. 337, the larger first peak)"))

@@ -27,17 +27,23 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ...catalogue.risers import LBF_N, riser_material
 from ...constants import G0
 from ...errors import InputError
+from ...filled import CatalogueValues, Material
 from ...inputs import Case
 from ...models import two_body as tb
 from ..trajectory.setup import TrajectoryProblem, TrajectorySettings
 
-#: The cord assumed for the suspension lines when the case has no riser stiffness.
-DEFAULT_LINE_MATERIAL: str = "nylon-cord-type-iii"
 #: Fewest suspension lines assumed.
 MIN_LINES: int = 4
+#: Why a case or arrays not filled at the input edge cannot give the riser.
+NOT_FILLED: str = ("the riser material or the cord assumed for the suspension lines comes "
+                   "from the catalogue, and this case was not filled from it: read it with "
+                   "parafill.read_case, run it through parafill.predict, or fill it with "
+                   "parafill.catalogue.fill_case")
+#: A cord of no strength, standing in where arrays that were not filled assume no cords.
+PLACEHOLDER_CORD = Material(key="", name="", rated_load=1.0, rated_load_lbf=1.0,
+                            elongation_at_rated_load=1.0, elongation_at_break=1.0)
 
 
 @dataclass(frozen=True)
@@ -177,25 +183,44 @@ def _riser(case: Case, rigid: TrajectoryProblem, sources: list[tuple[str, str]],
         sources.append(("riser.stiffness", "case"))
         return length, float(r.stiffness), None, None
     if r.material is not None:
-        mat = riser_material(r.material)
+        if case.catalogue is None:
+            raise InputError("riser.material", r.material, NOT_FILLED)
+        mat = case.catalogue.riser_material
+        if mat is None:
+            raise InputError("riser.material", r.material,
+                             case.catalogue.riser_material_error or "unknown riser material")
         sources.append(("riser.stiffness", f"catalogue ({mat.key})"))
-        return length, mat.stiffness_N, mat.elongation_at_break, mat.rated_load_N
+        return length, mat.stiffness, mat.elongation_at_break, mat.rated_load
     if r.rated_load is not None and r.elongation_at_rated_load is not None:
         sources.append(("riser.stiffness", "riser.rated_load / elongation_at_rated_load"))
         return (length, float(r.rated_load) / float(r.elongation_at_rated_load), None,
                 float(r.rated_load))
-    cord = riser_material(DEFAULT_LINE_MATERIAL)
+    cord = _filled(case).line_cord
     q = 0.5 * rigid.density * rigid.velocity**2
-    count = max(MIN_LINES, math.ceil(q * rigid.full_drag_area / cord.rated_load_N))
+    count = max(MIN_LINES, math.ceil(q * rigid.full_drag_area / cord.rated_load))
     sources.append(("riser.stiffness", "assumed"))
-    notes.append(
-        f"no riser stiffness: the connection is the suspension lines, assumed {count} cords "
-        f"of {cord.name} ({cord.rated_load_N / LBF_N:g} lbf at "
-        f"{100 * cord.elongation_at_rated_load:g} %) in parallel, the fewest whose rated "
-        f"strengths carry q (C_D S) = {q * rigid.full_drag_area:.4g} N (parafill's "
-        f"assumption): EA = {count * cord.stiffness_N:.4g} N; give [riser] for a real one")
-    return (length, count * cord.stiffness_N, cord.elongation_at_break,
-            count * cord.rated_load_N)
+    notes.append(line_cord_note(cord).format(count, q * rigid.full_drag_area,
+                                             count * cord.stiffness))
+    return (length, count * cord.stiffness, cord.elongation_at_break,
+            count * cord.rated_load)
+
+
+def line_cord_note(cord: Material) -> str:
+    """The template of the assumed-lines note, of (cords, q (C_D S) [N], EA [N])."""
+    return ("no riser stiffness: the connection is the suspension lines, assumed {:g} cords "
+            f"of {cord.name} ({cord.rated_load_lbf:g} lbf at "
+            f"{100 * cord.elongation_at_rated_load:g} %) in parallel, the fewest whose rated "
+            "strengths carry q (C_D S) = {:.4g} N (parafill's assumption): EA = {:.4g} N; "
+            "give [riser] for a real one")
+
+
+def _filled(case: Case) -> CatalogueValues:
+    """The catalogue's values filled in ``case`` at the input edge; InputError for a
+    case that was not filled (read it with parafill.read_case, or run parafill.predict,
+    or fill it with parafill.catalogue.fill_case)."""
+    if case.catalogue is None:
+        raise InputError("riser", None, NOT_FILLED)
+    return case.catalogue
 
 
 def _seed_fill_time(case: Case) -> float:
