@@ -646,7 +646,7 @@ class Case(_Frozen):
     #: The catalogue's values beyond the canopy keys, filled at the input edge
     #: (parafill.catalogue.fill.fill_case); None: the case was not filled. Not an input:
     #: left out of model_dump (a case file never holds it); with_changes keeps it.
-    catalogue: CatalogueValues | None = Field(default=None, exclude=True)
+    catalogue: CatalogueValues | None = Field(default=None, exclude=True, repr=False)
 
     @field_validator("name", mode="before")
     @classmethod
