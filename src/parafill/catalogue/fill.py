@@ -147,12 +147,14 @@ def known_types(texts: NDArray[np.object_]) -> NDArray[np.bool_]:
 
 
 def _factorized(texts: NDArray[np.object_], rows: NDArray[np.bool_]
-                ) -> list[tuple[str, NDArray[np.bool_]]]:
-    """(each distinct text on ``rows``, the rows holding it)."""
+                ) -> list[tuple[str, NDArray[np.intp]]]:
+    """(each distinct text on ``rows``, the indices of the rows holding it)."""
     masked = np.array(texts, dtype=object)
     masked[~rows] = None
-    codes, names = pd.factorize(masked)
-    return [(str(names[c]), codes == c) for c in range(len(names))]
+    codes, names = pd.factorize(masked)  # one hash pass; None is code -1
+    order = np.argsort(codes, kind="stable")
+    ends = np.searchsorted(codes[order], np.arange(len(names) + 1), side="left")
+    return [(str(names[c]), order[ends[c]:ends[c + 1]]) for c in range(len(names))]
 
 
 def fill_arrays(arrays: CaseArrays, rows: NDArray[np.bool_] | None = None) -> None:
@@ -169,11 +171,10 @@ def fill_arrays(arrays: CaseArrays, rows: NDArray[np.bool_] | None = None) -> No
     v = arrays.values
     d0 = v["canopy.nominal_diameter"]
     known_types = set(type_keys())
-    for key, at in _factorized(arrays.text["canopy.type"], rows):
+    for key, idx in _factorized(arrays.text["canopy.type"], rows):
         if key not in known_types:
             continue
         entry = lookup(key)
-        idx = np.flatnonzero(at)
         for name, value in _offer(entry, d0[idx]).items():
             if value is None:
                 continue
