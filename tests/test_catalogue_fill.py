@@ -95,9 +95,18 @@ def test_the_record_is_no_input_and_survives_with_changes() -> None:
     case = fill_case(typed("ringslot", **{"riser.material": "tubular-nylon-1-inch"}))
     assert "catalogue" not in case.model_dump()
     assert case_from_dict(tomllib.loads(case_to_toml(case))) == case  # read_case fills
-    moved = case.with_changes(**{"payload.mass": 50.0})
-    assert moved.catalogue == case.catalogue
-    assert case.with_changes(**{"riser.material": "kevlar-cord-500lb"}).catalogue is None
+    for same in ({"payload.mass": 50.0}, {"riser.material": "tubular-nylon-1-inch",
+                                          "canopy.type": "ringslot"}):
+        assert case.with_changes(**same).catalogue == case.catalogue
+    assert case.with_changes(**{"canopy.type": "conical"}).catalogue is None
+    other = case.with_changes(**{"riser.material": "kevlar-cord-500lb"})
+    assert other.catalogue is not None and other.catalogue.riser_material is None
+    assert other.catalogue.low_speed_fill_constant == case.catalogue.low_speed_fill_constant
+    with pytest.raises(InputError, match="fill_case") as info:
+        solve_two_body(other)
+    assert info.value.field == "riser.material"
+    assert solve_two_body(fill_case(other)).riser_stiffness_N == pytest.approx(
+        riser_material("kevlar-cord-500lb").stiffness_N, rel=1e-15)
 
 
 def test_an_unknown_riser_material_is_the_two_body_methods_error_only() -> None:

@@ -742,7 +742,10 @@ class Case(_Frozen):
             data["catalogue_supplied"] = tuple(k for k in data["catalogue_supplied"]
                                                if k not in changed)
         filled = self.catalogue
-        if {"canopy.type", "riser.material"} & {str(p) for p in changes}:
+        if filled is not None and data["canopy"].get("type") != self.canopy.type:
             filled = None  # filled for another type: the input edge fills it again
+        elif filled is not None and data["riser"].get("material") != self.riser.material:
+            filled = filled.model_copy(update={"riser_material": None,
+                                               "riser_material_error": None})
         return Case(**data, catalogue=filled)
 

@@ -85,7 +85,7 @@ def _riser(inputs: CaseArrays, idx: NDArray[np.intp], velocity: FloatArray,
     why = filled.riser_material_error[idx]
     for k in np.flatnonzero(named & ~known).tolist():
         errors[k] = str(InputError("riser.material", material[k],
-                                   why[k] or "unknown riser material"))
+                                   why[k] or NOT_FILLED))
     r_load, r_elong = v["riser.rated_load"][idx], v["riser.elongation_at_rated_load"][idx]
     given = todo & ~np.isnan(r_load) & ~np.isnan(r_elong)
     ea[given] = r_load[given] / r_elong[given]

@@ -183,12 +183,14 @@ def _riser(case: Case, rigid: TrajectoryProblem, sources: list[tuple[str, str]],
         sources.append(("riser.stiffness", "case"))
         return length, float(r.stiffness), None, None
     if r.material is not None:
-        if case.catalogue is None:
+        filled = case.catalogue
+        if filled is None or (filled.riser_material is None
+                              and filled.riser_material_error is None):
             raise InputError("riser.material", r.material, NOT_FILLED)
-        mat = case.catalogue.riser_material
+        mat = filled.riser_material
         if mat is None:
-            raise InputError("riser.material", r.material,
-                             case.catalogue.riser_material_error or "unknown riser material")
+            raise InputError("riser.material", r.material, filled.riser_material_error
+                             or NOT_FILLED)
         sources.append(("riser.stiffness", f"catalogue ({mat.key})"))
         return length, mat.stiffness, mat.elongation_at_break, mat.rated_load
     if r.rated_load is not None and r.elongation_at_rated_load is not None:
