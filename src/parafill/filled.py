@@ -89,6 +89,32 @@ class CatalogueValues(BaseModel):
     riser_material_error: str | None = None
     line_cord: Material
 
+    def keeping(self, supplied: tuple[str, ...], values: dict[str, float]) -> CatalogueValues:
+        """These values for a case whose catalogue_supplied became ``supplied`` (a key
+        the caller gave since is no longer the catalogue's); ``values``: the canopy's."""
+        assumed = tuple(k for k in self.assumed if k in supplied)
+        if assumed == self.assumed and all(f.key in supplied for f in self.filled):
+            return self
+        note = None if self.canopy_type is None else assumption_note(
+            self.canopy_type, {k: values[k] for k in assumed})
+        return self.model_copy(update={
+            "filled": tuple(f for f in self.filled if f.key in supplied),
+            "assumed": assumed, "assumption_note": note})
+
+
+def assumption_note(canopy_type: str, values: dict[str, float]) -> str | None:
+    """The note every result that uses a filled value that is parafill's assumption
+    carries: ``values`` the assumed keys filled (None when there is none)."""
+    if not values:
+        return None
+    shown = ", ".join(f"{k} = {v:g}" for k, v in values.items())
+    are = "is parafill's assumption, not a published value" if len(values) == 1 else \
+        "are parafill's assumptions, not published values"
+    return (f"canopy.type {canopy_type!r}: {shown} {are} "
+            "(none is published for this canopy; parafill canopies "
+            "--json and docs/catalogue.md say what was taken instead): give them in the "
+            "case to replace them")
+
 
 FloatArray = NDArray[np.float64]
 ObjectArray = NDArray[np.object_]

@@ -747,5 +747,7 @@ class Case(_Frozen):
         elif filled is not None and data["riser"].get("material") != self.riser.material:
             filled = filled.model_copy(update={"riser_material": None,
                                                "riser_material_error": None})
+        if filled is not None and changed:
+            filled = filled.keeping(tuple(data.get("catalogue_supplied", ())), data["canopy"])
         return Case(**data, catalogue=filled)
 

@@ -21,7 +21,7 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from ..errors import InputError
-from ..filled import CatalogueValues, FilledKey, Material
+from ..filled import CatalogueValues, FilledKey, Material, assumption_note
 from ..inputs import Case
 from . import CanopyType, lookup, type_keys
 from .risers import DEFAULT_LINE_MATERIAL, RiserMaterial, riser_material
@@ -68,17 +68,9 @@ def _filled_key(entry: CanopyType, key: str) -> FilledKey:
     return FilledKey(key=key, how=how, sources=tuple(c for c in used if c))
 
 
-def _note(entry: CanopyType, keys: tuple[str, ...], values: dict[str, float]) -> str | None:
+def _note(entry: CanopyType, keys: tuple[str, ...], values: dict[str, Any]) -> str | None:
     """The assumption note of a case whose assumed filled ``keys`` hold ``values``."""
-    if not keys:
-        return None
-    shown = ", ".join(f"{k} = {values[k]:g}" for k in keys)
-    are = "is parafill's assumption, not a published value" if len(keys) == 1 else \
-        "are parafill's assumptions, not published values"
-    return (f"canopy.type {entry.key!r}: {shown} {are} "
-            "(none is published for this canopy; parafill canopies "
-            "--json and docs/catalogue.md say what was taken instead): give them in the "
-            "case to replace them")
+    return assumption_note(entry.key, {k: values[k] for k in keys})
 
 
 def _riser(key: str | None) -> tuple[Material | None, str | None]:
