@@ -31,6 +31,7 @@ from pydantic import (
 from .constants import RHO0
 from .errors import InputError
 from .fields import FIELDS, LANDING_UNCERTAIN
+from .filled import CatalogueValues
 
 AddedMass = Literal["linear", "full", "none"]
 #: What drives the two-body method's canopy drag area: the drag-area-growth law, or the
@@ -643,6 +644,10 @@ class Case(_Frozen):
     uncertainty: dict[str, dict[str, Any]] = Field(default_factory=dict)
     #: Canopy keys whose values were filled from the catalogue (not by the user).
     catalogue_supplied: tuple[str, ...] = ()
+    #: The catalogue's values beyond the canopy keys, filled at the input edge
+    #: (parafill.catalogue.fill.fill_case); None: the case was not filled. Not an input:
+    #: left out of model_dump (a case file never holds it); with_changes keeps it.
+    catalogue: CatalogueValues | None = Field(default=None, exclude=True, repr=False)
 
     @field_validator("name", mode="before")
     @classmethod
@@ -736,5 +741,13 @@ class Case(_Frozen):
         if changed and data.get("catalogue_supplied"):
             data["catalogue_supplied"] = tuple(k for k in data["catalogue_supplied"]
                                                if k not in changed)
-        return Case(**data)
+        filled = self.catalogue
+        if filled is not None and data["canopy"].get("type") != self.canopy.type:
+            filled = None  # filled for another type: the input edge fills it again
+        elif filled is not None and data["riser"].get("material") != self.riser.material:
+            filled = filled.model_copy(update={"riser_material": None,
+                                               "riser_material_error": None})
+        if filled is not None and changed:
+            filled = filled.keeping(tuple(data.get("catalogue_supplied", ())), data["canopy"])
+        return Case(**data, catalogue=filled)
 

@@ -10,7 +10,7 @@ from typing import Any
 
 from pydantic import BaseModel
 
-from .. import catalogue
+from ..catalogue.fill import fill_case
 from ..errors import InputError
 from ..inputs import (
     Canopy,
@@ -221,12 +221,10 @@ def _as_written(exc: InputError, data: dict[str, Any]) -> InputError:
 
 
 def _apply_catalogue(case: Case) -> Case:
-    """Fill canopy keys left out from the catalogue when ``canopy.type`` is given."""
-    if case.canopy.type is None:
-        return case
+    """The input edge: every catalogue value a method may need filled into the case
+    (:func:`parafill.catalogue.fill.fill_case`)."""
 
-    fill = getattr(catalogue, "fill_from_catalogue", None)
-    return case if fill is None else fill(case)
+    return fill_case(case)
 
 
 def case_to_toml(case: Case) -> str:

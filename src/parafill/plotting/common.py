@@ -12,7 +12,6 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError
 from ..io.atomic import atomic_path, check_output, make_directory
 
 if TYPE_CHECKING:
