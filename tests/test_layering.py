@@ -35,11 +35,31 @@ SCIPY = "the module imports scipy (the model chain), which start-up does not loa
 KERNEL = ("a compiled kernel: numba, imported when the batch runs and only where numba is "
           "installed and wanted (PARAFILL_NO_NUMBA)")
 PACKAGE_INIT = "the package's __init__ imports its modules, which import its own types from it"
+MERGED_LAST = ("not moved yet: written inside the function by the work merged last (the "
+               "height lost on arrays, the output directories, the catalogue fill)")
 NOT_YET = ("not moved yet: its module is being reworked (the catalogue looked up at the input "
            "edge only, the two-body solver)")
 
 #: (importing module, imported module) -> why the import is inside a function.
 LAZY: dict[tuple[str, str], str] = {
+    # not moved yet (merged last)
+    ('parafill.cli.reconstruct', 'parafill.io.atomic'): MERGED_LAST,
+    ('parafill.cli.validate', 'parafill.io.atomic'): MERGED_LAST,
+    ('parafill.many.batch', 'parafill.atmosphere'): MERGED_LAST,
+    ('parafill.many.batch', 'parafill.many.batch_descent'): MERGED_LAST,
+    ('parafill.many.batch_descent', 'parafill.height'): MERGED_LAST,
+    ('parafill.many.batch_descent', 'parafill.methods'): MERGED_LAST,
+    ('parafill.many.batch_descent', 'parafill.solve.descent_arrays'): MERGED_LAST,
+    ('parafill.many.batch_descent', 'parafill.solve.fill_end'): MERGED_LAST,
+    ('parafill.many.batch_input', 'parafill.catalogue.fill'): MERGED_LAST,
+    ('parafill.plotting.many', 'parafill.io.atomic'): MERGED_LAST,
+    ('parafill.solve.descent_arrays', 'parafill.atmosphere'): MERGED_LAST,
+    ('parafill.solve.descent_arrays', 'parafill.errors'): MERGED_LAST,
+    ('parafill.solve.descent_arrays', 'parafill.solve.descent'): MERGED_LAST,
+    ('parafill.solve.descent_arrays', 'parafill.solve.descent_kernel'): MERGED_LAST,
+    ('parafill.solve.descent_arrays', 'parafill.solve.kernel_lock'): MERGED_LAST,
+    ('parafill.solve.descent_arrays', 'parafill.solve.mass_balance.batch'): MERGED_LAST,
+    ('parafill.solve.mass_balance.arrays', 'parafill.solve.fill_end'): MERGED_LAST,
     # the command line's start-up
     ("parafill.cli.batch", "parafill.cli.kernels_notice"): START_UP,
     ("parafill.cli.batch", "parafill.cli.landing"): START_UP,
@@ -74,7 +94,6 @@ LAZY: dict[tuple[str, str], str] = {
     ("parafill.cli", "parafill.many.distributed"): PANDAS,
     ("parafill.cli.batch", "parafill.io.tables"): PANDAS,
     ("parafill.cli.batch", "parafill.many.batch"): PANDAS,
-    ("parafill.cli.batch", "parafill.many.batch_descent"): PANDAS,
     ("parafill.cli.batch", "parafill.many.distributed"): PANDAS,
     ("parafill.cli.batch", "parafill.many.montecarlo"): PANDAS,
     ("parafill.cli.batch", "parafill.many.sensitivity"): PANDAS,
@@ -119,32 +138,22 @@ LAZY: dict[tuple[str, str], str] = {
     ("parafill.calibrate.output", "parafill.io.case_file"): NOT_YET,
     ("parafill.inputs", "parafill.atmosphere"): NOT_YET,
     ("parafill.interop.dyna.model", "parafill.atmosphere"): NOT_YET,
-    ("parafill.interop.dyna.model", "parafill.catalogue"): NOT_YET,
     ("parafill.interop.dyna.model", "parafill.solve.mass_balance"): NOT_YET,
-    ("parafill.many.batch", "parafill.catalogue"): NOT_YET,
     ("parafill.many.batch", "parafill.design"): NOT_YET,
     ("parafill.many.batch", "parafill.many.distributed"): NOT_YET,
     ("parafill.many.batch", "parafill.methods"): NOT_YET,
     ("parafill.many.batch", "parafill.solve.mass_balance.batch"): NOT_YET,
     ("parafill.many.batch", "parafill.warning_codes"): NOT_YET,
-    ("parafill.many.batch_descent", "parafill.io.case_file"): NOT_YET,
-    ("parafill.many.batch_descent", "parafill.many.batch_input"): NOT_YET,
-    ("parafill.many.batch_descent", "parafill.pipeline"): NOT_YET,
-    ("parafill.many.batch_input", "parafill.catalogue"): NOT_YET,
     ("parafill.many.batch_input", "parafill.io.case_file"): NOT_YET,
     ("parafill.many.batch_input", "parafill.io.units"): NOT_YET,
     ("parafill.report.html", "parafill"): NOT_YET,
-    ("parafill.report.html", "parafill.catalogue"): NOT_YET,
     ("parafill.report.html", "parafill.design"): NOT_YET,
     ("parafill.report.html", "parafill.io.fields"): NOT_YET,
     ("parafill.report.html", "parafill.methods"): NOT_YET,
     ("parafill.report.html", "parafill.pipeline"): NOT_YET,
     ("parafill.report.html", "parafill.report.envelope"): NOT_YET,
     ("parafill.solve.descent", "parafill.atmosphere"): NOT_YET,
-    ("parafill.solve.handbook", "parafill.catalogue"): NOT_YET,
     ("parafill.solve.handbook", "parafill.solve.mass_balance"): NOT_YET,
-    ("parafill.solve.trajectory.arrays", "parafill.catalogue"): NOT_YET,
-    ("parafill.solve.trajectory.setup", "parafill.catalogue"): NOT_YET,
     ("parafill.solve.two_body.many", "parafill.solve.kernel_lock"): NOT_YET,
     ("parafill.solve.two_body.many", "parafill.solve.two_body.kernel"): NOT_YET,
     ("parafill.solve.two_body.many", "parafill.solve.two_body.one_case"): NOT_YET,

@@ -17,7 +17,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from numpy.typing import NDArray
 
 from ..errors import InputError
@@ -133,6 +132,8 @@ def fill_case(case: Case) -> Case:
 
 def known_types(texts: NDArray[np.object_]) -> NDArray[np.bool_]:
     """Rows whose text names a catalogue canopy type."""
+    import pandas as pd  # the batch's arrays only: a case file's start-up loads no pandas
+
     codes, names = pd.factorize(texts)  # one hash pass; None is code -1
     return np.append(np.isin(np.asarray(names, dtype=object), list(type_keys())),
                      False)[codes]
@@ -141,6 +142,8 @@ def known_types(texts: NDArray[np.object_]) -> NDArray[np.bool_]:
 def _factorized(texts: NDArray[np.object_], rows: NDArray[np.bool_]
                 ) -> list[tuple[str, NDArray[np.intp]]]:
     """(each distinct text on ``rows``, the indices of the rows holding it)."""
+    import pandas as pd  # as known_types
+
     masked = np.array(texts, dtype=object)
     masked[~rows] = None
     codes, names = pd.factorize(masked)  # one hash pass; None is code -1
