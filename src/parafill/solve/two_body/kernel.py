@@ -34,7 +34,6 @@ import numpy as np
 from numba import njit, prange
 
 from .. import dop853_step as dop
-from ..dop853 import tableau
 from ..numba_views import borrowed as _borrowed
 from ..numba_views import slab as _slab
 from ..trajectory.kernel_model import _added, _rho
@@ -85,7 +84,6 @@ from .layout import (
 
 _JIT: dict[str, Any] = dict(dop.JIT)
 _ALL = np.arange(8, dtype=np.int64)
-_E3, _E5 = tableau()[3:5]
 #: Golden-section ratio of the peak refinement.
 _GOLD = 0.3819660112501051
 
@@ -299,28 +297,6 @@ def _keep(W: Any, DA: Any, DB: Any, D: Any) -> None:
 
 
 @njit(**_JIT)
-def _error_norm(K: Any, h: float, atol: Any) -> float:
-    """scipy DOP853's error norm (dop853_step.error_norm) with an absolute tolerance
-    only: scale atol_i (the one-case solver's solve_ivp at its relative floor)."""
-    e5n = 0.0
-    e3n = 0.0
-    for i in range(8):
-        a5 = 0.0
-        a3 = 0.0
-        for k in range(13):
-            a5 += _E5[k] * K[k, i]
-            a3 += _E3[k] * K[k, i]
-        e5n += (a5 / atol[i]) ** 2
-        e3n += (a3 / atol[i]) ** 2
-    if e5n == 0.0 and e3n == 0.0:
-        return 0.0
-    d = e5n + 0.01 * e3n
-    if not math.isfinite(d):
-        return math.inf
-    return abs(h) * e5n / math.sqrt(d * 8.0)
-
-
-@njit(**_JIT)
 def solve_case(P0: Any, S0: Any, bx0: Any, bc0: Any, y00: Any, out0: Any, work: Any) -> None:
     """One case: P parameters (layout), S settings, (bx, bc) the ln rho table, y0 the
     state at line stretch (p_c, r_c - r_b, v_b, r_b); writes out[NOUT] (work: a
@@ -410,7 +386,7 @@ def solve_case(P0: Any, S0: Any, bx0: Any, bc0: Any, y00: Any, out0: Any, work: 
                     if evals > S[S_MAXEV]:
                         out[O_STATUS] = BUDGET
                         return
-                    err = _error_norm(K, hh, atol)
+                    err = dop.error_norm(K, hh, y, ynew, atol, 0.0, _ALL, 8)  # atol only
                     steps += 1
                     if err < 1.0:
                         fac = dop.MAX_FACTOR if err == 0.0 else min(
