@@ -65,7 +65,7 @@ CALLABLES = public_callables()
 def test_the_walk_finds_the_public_functions() -> None:
     names = {name.rsplit(".", 1)[1] for name, _ in CALLABLES}
     assert {"predict", "solve_mass_balance", "run_sweep", "read_case", "find_events",
-            "write_report", "fill_from_catalogue", "Case"} <= names
+            "write_report", "fill_case", "Case"} <= names
     assert len(CALLABLES) > 40
 
 

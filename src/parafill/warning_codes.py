@@ -104,6 +104,10 @@ WARNINGS: tuple[WarningCode, ...] = (
     WarningCode("damping_assumed", r"^no riser\.damping_ratio",
                 "no riser.damping_ratio: 0 assumed (the undamped snatch, the larger first "
                 "peak)"),
+    WarningCode("no_snatch", r"^no snatch: deployment\.snatch_velocity = 0",
+                "no snatch: snatch_velocity 0, the riser comes taut with no relative speed "
+                "(snatch_force_N 0, no snatch time; the opening window starts at line "
+                "stretch)"),
     WarningCode("compressible", r"is above Mach 0\.3",
                 "v_L is above Mach 0.3: the seed model is incompressible"),
 )

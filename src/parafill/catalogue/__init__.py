@@ -188,6 +188,7 @@ def assumed_supplied(case: Case) -> tuple[str, ...]:
 def assumption_note(case: Case) -> str | None:
     """The note every result that uses an assumed catalogue value carries (None when
     the case uses none; :func:`parafill.catalogue.fill.catalogue_values`)."""
+    check_type(case, Case, "case", "a parafill.Case")
     return catalogue_values(case).assumption_note
 
 

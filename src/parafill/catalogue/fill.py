@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError
+from ..errors import InputError, check_type
 from ..filled import CatalogueValues, FilledKey, Material, assumption_note
 from ..inputs import Case
 from . import CanopyType, lookup, type_keys
@@ -111,6 +111,7 @@ def fill_case(case: Case) -> Case:
     unknown ``riser.material`` is said by the methods that need it). A case filled
     already is returned as it is.
     """
+    check_type(case, Case, "case", "a parafill.Case")
     if case.canopy.type is not None:
         entry = lookup(case.canopy.type)
         missing = {k: v for k, v in _offer(entry, case.canopy.nominal_diameter).items()
@@ -159,6 +160,9 @@ def fill_arrays(arrays: CaseArrays, rows: NDArray[np.bool_] | None = None) -> No
     given) and is marked in ``catalogue_supplied``; ``arrays.filled`` gets the values
     that are no case key. Rows naming an unknown type are left as they are (the caller
     says so, through the row's Case)."""
+    if not all(hasattr(arrays, a) for a in ("n", "active", "filled", "values")):
+        raise InputError("arrays", arrays, "must be a parafill CaseArrays, not "
+                         f"{type(arrays).__name__}")
     n = arrays.n
     rows = arrays.active.copy() if rows is None else np.asarray(rows, dtype=bool)
     filled = arrays.filled
