@@ -422,8 +422,11 @@ def solve_case(P0: Any, S0: Any, bx0: Any, bc0: Any, y00: Any, out0: Any, work: 
                     step_len = (t_end - tc) / sub
                     for k in range(1 if sampled else 0, sub + 1):
                         ts = t_end if k == sub else k * step_len + tc
-                        _sample(P, W, lo, hi, D, ts, prev if k else ts, last and k == sub,
-                                ys, bx, bc)
+                        # a piece's end closes the windows' right neighbours only where
+                        # the riser goes slack or the body lands: across a piece boundary
+                        # it stays taut, the next piece's first sample is the neighbour
+                        _sample(P, W, lo, hi, D, ts, prev if k else ts,
+                                last and k == sub and fired >= 0, ys, bx, bc)
                         prev = ts
                     _keep(W, DA, DB, D)
                 sampled = taut

@@ -336,19 +336,23 @@ def max_tension(integ: TwoBodyIntegrator, run: _Run, hist: Samples, lo: float,
     best = (float(values[k]), float(hist.t[k]))
     left = max(float(hist.t[max(k - 1, 0)]), lo)
     right = min(float(hist.t[min(k + 1, hist.t.size - 1)]), hi)
-    piece = next((p for p in run.pieces if p.t0 <= best[1] <= p.t1), None)
-    if piece is None or not right > left:
+    if not right > left:
         return best
-    left, right = max(left, piece.t0), min(right, piece.t1)
-    if right > left:
-        def neg(x: float) -> float:
+    # each piece the neighbours' interval overlaps (a peak just across a piece boundary
+    # is in the next piece, where the riser stays taut)
+    for piece in (p for p in run.pieces if p.t0 < right and p.t1 > left):
+        lo_p, hi_p = max(left, piece.t0), min(right, piece.t1)
+        if not hi_p > lo_p:
+            continue
+
+        def neg(x: float, piece: Any = piece) -> float:
             at = sample(integ, piece, np.array([x]))
             if quantity == "tension":
                 return -float(at.tension[0])
             return -float(_extension(integ, at.y)[0])
 
-        opt = minimize_scalar(neg, bounds=(left, right), method="bounded",
-                              options={"xatol": 1e-12 * max(right, 1e-300)})
+        opt = minimize_scalar(neg, bounds=(lo_p, hi_p), method="bounded",
+                              options={"xatol": 1e-12 * max(hi_p, 1e-300)})
         best = max(best, (float(-opt.fun), float(opt.x)))
     return best
 
