@@ -53,53 +53,43 @@ KEYS = ("fill_time_s", "peak_force_N", "velocity_at_full_inflation_m_s", "fill_d
         "altitude_loss_m", "time_to_steady_descent_s", "end_time_s", "end_velocity_m_s")
 
 
-def batch_cases(n: int, seed: int) -> dict[str, np.ndarray]:
+def _kernel_inputs(frame: Any) -> dict[str, np.ndarray]:
     """The arrays the batch's drag-area growth runner (solve.trajectory.arrays) gives
-    the kernel for ``batch_rows(n, seed, typed=True)``: the rows read back through the
-    batch's own parsing, so the catalogue values are the ones the CLI uses."""
+    the kernel for the batch rows ``frame``, captured on their way in."""
+    import parafill.solve.trajectory.arrays as runner
+    from parafill.many.batch import run_batch
+
+    got: list[dict[str, Any]] = []
+    real = runner.drag_area_growth_many
+
+    def capture(arrays: dict[str, Any], **kw: Any) -> dict[str, Any]:
+        got.append({k: np.asarray(v).copy() for k, v in arrays.items()})
+        return real(arrays, **kw)
+
+    runner.drag_area_growth_many = capture  # type: ignore[assignment]
+    try:
+        run_batch(frame, ["drag_area_growth"])
+    finally:
+        runner.drag_area_growth_many = real  # type: ignore[assignment]
+    return {k: np.concatenate([g[k] for g in got]) for k in got[0]}
+
+
+def batch_cases(n: int, seed: int) -> dict[str, np.ndarray]:
+    """The kernel's inputs for ``batch_rows(n, seed, typed=True)``: the rows read back
+    through the batch's own parsing, so the catalogue values are the ones the CLI uses."""
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from bench_cli_batch import batch_rows
 
-    import parafill.solve.trajectory.arrays as runner
-    from parafill.many.batch import run_batch
-
-    got: list[dict[str, Any]] = []
-    real = runner.drag_area_growth_many
-
-    def capture(arrays: dict[str, Any], **kw: Any) -> dict[str, Any]:
-        got.append({k: np.asarray(v).copy() for k, v in arrays.items()})
-        return real(arrays, **kw)
-
-    runner.drag_area_growth_many = capture  # type: ignore[assignment]
-    try:
-        run_batch(batch_rows(n, seed, typed=True), ["drag_area_growth"])
-    finally:
-        runner.drag_area_growth_many = real  # type: ignore[assignment]
-    return {k: np.concatenate([g[k] for g in got]) for k in got[0]}
+    return _kernel_inputs(batch_rows(n, seed, typed=True))
 
 
 def realistic_cases(n: int, seed: int) -> dict[str, np.ndarray]:
-    """The arrays the batch's runner gives the kernel for n rows of
-    bench_realistic_rows.realistic_rows (with altitudes), captured as in batch_cases."""
+    """The kernel's inputs for n rows of bench_realistic_rows.realistic_rows (with
+    altitudes), captured as in batch_cases."""
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from bench_realistic_rows import realistic_rows
 
-    import parafill.solve.trajectory.arrays as runner
-    from parafill.many.batch import run_batch
-
-    got: list[dict[str, Any]] = []
-    real = runner.drag_area_growth_many
-
-    def capture(arrays: dict[str, Any], **kw: Any) -> dict[str, Any]:
-        got.append({k: np.asarray(v).copy() for k, v in arrays.items()})
-        return real(arrays, **kw)
-
-    runner.drag_area_growth_many = capture  # type: ignore[assignment]
-    try:
-        run_batch(realistic_rows(n, seed, True), ["drag_area_growth"])
-    finally:
-        runner.drag_area_growth_many = real  # type: ignore[assignment]
-    return {k: np.concatenate([g[k] for g in got]) for k in got[0]}
+    return _kernel_inputs(realistic_rows(n, seed, True))
 
 
 def constant_density_twin(cases: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
