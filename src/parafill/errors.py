@@ -62,6 +62,14 @@ def check_type(value: Any, kind: type | tuple[type, ...], field: str, what: str)
     return value
 
 
+def check_attributes(value: Any, attributes: tuple[str, ...], field: str, what: str) -> Any:
+    """:func:`check_type` by what ``value`` has (its ``attributes``), for a type that
+    lives in a layer above the caller and so is not imported there."""
+    if not all(hasattr(value, a) for a in attributes):
+        raise InputError(field, value, f"must be {what}, not {type(value).__name__}")
+    return value
+
+
 class NoFillError(ParafillError):
     """The canopy cannot reach its full volume under the given conditions."""
 

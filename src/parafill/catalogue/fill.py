@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError, check_type
+from ..errors import InputError, check_attributes, check_type
 from ..filled import CatalogueValues, FilledKey, Material, assumption_note
 from ..inputs import Case
 from . import CanopyType, lookup, type_keys
@@ -160,9 +160,8 @@ def fill_arrays(arrays: CaseArrays, rows: NDArray[np.bool_] | None = None) -> No
     given) and is marked in ``catalogue_supplied``; ``arrays.filled`` gets the values
     that are no case key. Rows naming an unknown type are left as they are (the caller
     says so, through the row's Case)."""
-    if not all(hasattr(arrays, a) for a in ("n", "active", "filled", "values")):
-        raise InputError("arrays", arrays, "must be a parafill CaseArrays, not "
-                         f"{type(arrays).__name__}")
+    check_attributes(arrays, ("n", "active", "filled", "values"), "arrays",
+                     "a parafill CaseArrays")
     n = arrays.n
     rows = arrays.active.copy() if rows is None else np.asarray(rows, dtype=bool)
     filled = arrays.filled

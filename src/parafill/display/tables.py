@@ -11,7 +11,7 @@ import math
 from html import escape
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError
+from ..errors import check_attributes
 from ..io.units import display
 from ..labels import label_and_unit
 from ..methods import REGISTRY
@@ -190,16 +190,9 @@ _NB_STYLE = ("<style>.parafill-nb table{border-collapse:collapse;margin:.3em 0}"
              ".parafill-nb td.ok{color:#1f6f3f}</style>")
 
 
-def _check_has(value: Any, attributes: tuple[str, ...], field: str, what: str) -> None:
-    """InputError naming ``field`` unless ``value`` has ``attributes`` (the result types
-    live above this module, so their class is not imported here)."""
-    if not all(hasattr(value, a) for a in attributes):
-        raise InputError(field, value, f"must be {what}, not {type(value).__name__}")
-
-
 def prediction_html(pred: Prediction) -> str:
     """A Prediction for Jupyter: its case name, the methods side by side, the notes."""
-    _check_has(pred, ("case", "results", "skipped"), "pred", "a parafill.Prediction")
+    check_attributes(pred, ("case", "results", "skipped"), "pred", "a parafill.Prediction")
     supplied = ""
     if pred.case.catalogue_supplied:
         supplied = (f"<p>From the catalogue ({escape(str(pred.case.canopy.type))}): "
@@ -225,7 +218,7 @@ def montecarlo_table(result: MonteCarloResult) -> str:
 
 def montecarlo_html(result: MonteCarloResult) -> str:
     """A Monte Carlo result for Jupyter: the run, the failures, the statistics table."""
-    _check_has(result, ("uncertainty", "out_of_range", "stats", "samples"), "result",
+    check_attributes(result, ("uncertainty", "out_of_range", "stats", "samples"), "result",
                "a parafill.MonteCarloResult")
     inputs = ", ".join(f"{escape(path)} ({escape(str(entry.get('distribution')))})"
                        for path, entry in result.uncertainty.items())
